@@ -1,0 +1,1 @@
+"""limenv: coupled LIM metro train / elevated bridge simulator."""
