@@ -1,0 +1,79 @@
+"""``limenv track``: RMS of a random irregularity sample against its spectrum."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+import numpy as np
+
+from limenv.cli._output import print_json
+from limenv.track import COMPONENTS, SPECTRUM_NAMES, band_rms, get_spectrum, make_irregularity
+from limenv.validation import positive
+
+_POINTS_PER_SHORTEST_WAVELENGTH = 20  # grid resolution of the RMS evaluation [-]
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "track",
+        help="irregularity sample RMS per component vs the PSD integral over the band",
+        description="Draw a spectral-representation sample of a track irregularity spectrum "
+                    "and compare the RMS of each component over the wavelength band with "
+                    "sqrt(integral of the PSD over the band). Cross-level is the height "
+                    "difference z_left - z_right, gauge the gauge deviation. Without --jitter "
+                    "the sample spans exactly one period, where its mean square equals the sum "
+                    "of the bin variances, so the ratio checks amplitudes and units; with "
+                    "--jitter it is also a statistical check.",
+    )
+    p.add_argument("--spectrum", default="fra6", choices=SPECTRUM_NAMES,
+                   help="spectrum name (default fra6)")
+    p.add_argument("--seed", type=int, default=1, help="random seed (default 1)")
+    p.add_argument("--band", type=float, nargs=2, default=(1.0, 80.0),
+                   metavar=("LAMBDA_MIN", "LAMBDA_MAX"),
+                   help="wavelength band in m (default 1 80)")
+    p.add_argument("--length", type=float, default=2000.0,
+                   help="sample length in m (default 2000)")
+    p.add_argument("--jitter", action="store_true",
+                   help="jitter the frequencies inside their bins")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=run)
+
+
+def summarize(spectrum_name: str, seed: int, band, length: float, jitter: bool) -> dict:
+    """Sample RMS and target RMS [mm] of every component (what ``limenv track`` prints)."""
+    length = positive("length", length)
+    sample = make_irregularity(spectrum_name, np.random.default_rng(seed), 0.0, length,
+                               band, jitter=jitter)
+    n = math.ceil(_POINTS_PER_SHORTEST_WAVELENGTH * length / sample.band[0])
+    values = sample.components_on_grid(0.0, length / n, n)
+    spectrum = get_spectrum(spectrum_name)
+    rows = {}
+    for name in COMPONENTS:
+        rms = float(np.sqrt(np.mean(getattr(values, name) ** 2))) * 1e3
+        target = band_rms(spectrum, name, sample.band) * 1e3
+        rows[name] = {"sample_rms_mm": rms, "target_rms_mm": target,
+                      "ratio": rms / target if target > 0.0 else None}
+    return {
+        "spectrum": spectrum_name, "seed": seed, "band_m": list(sample.band),
+        "length_m": length, "jitter": jitter, "n_bins": sample.n_bins,
+        "period_m": sample.period, "points": n,
+        "cross_level_definition": spectrum.cross_level_definition, "components": rows,
+    }
+
+
+def run(args: argparse.Namespace) -> int:
+    out = summarize(args.spectrum, args.seed, args.band, args.length, args.jitter)
+    if args.json:
+        print_json(out)
+        return 0
+    lo, hi = out["band_m"]
+    print(f"spectrum {out['spectrum']}, seed {out['seed']}, band {lo:g}-{hi:g} m, "
+          f"length {out['length_m']:g} m, {out['n_bins']} bins, period {out['period_m']:g} m"
+          f"{', jittered' if out['jitter'] else ''}")
+    print(f"{'component':<12} {'sample RMS [mm]':>16} {'sqrt(int S) [mm]':>17} {'ratio':>8}")
+    for name, r in out["components"].items():
+        ratio = "-" if r["ratio"] is None else f"{r['ratio']:.4f}"
+        print(f"{name:<12} {r['sample_rms_mm']:>16.4f} {r['target_rms_mm']:>17.4f} {ratio:>8}")
+    print(f"cross-level: {out['cross_level_definition']}")
+    return 0

@@ -1,0 +1,185 @@
+"""Measured rail irregularity profiles loaded from CSV.
+
+File format (UTF-8 text, comma separated):
+
+* Lines whose first non-blank character is ``#`` are comments; blank lines are skipped.
+* The first other line is the header. It names exactly five columns, in any order:
+  ``x``, ``z_left``, ``z_right``, ``y_left``, ``y_right``, each followed by its unit
+  suffix ``_m`` (metres) or ``_mm`` (millimetres), e.g.
+
+      x_m,z_left_mm,z_right_mm,y_left_mm,y_right_mm
+
+* Every further line holds five finite numbers. x (the track coordinate, the same as
+  the simulation's x) must be strictly increasing, with at least 4 points.
+* Deviations follow the simulator axes: z up, y to the LEFT of the running direction
+  (+x); left/right as seen facing +x.
+
+Values and x-derivatives come from a not-a-knot cubic spline through the points; the
+profile is defined on [x[0], x[-1]] only and evaluating outside raises ValueError.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from limenv.track.rails import (
+    RailDeviations,
+    check_deriv,
+    check_grid,
+    wheelset_table_from_centre,
+)
+
+PROFILE_COLUMNS = ("x", "z_left", "z_right", "y_left", "y_right")
+_UNIT_SCALE = {"m": 1.0, "mm": 1.0e-3}  # to metres
+_MIN_POINTS = 4
+
+
+@dataclass(frozen=True, eq=False)
+class MeasuredProfile:
+    """Rail deviations measured at points ``x`` [m]; load with ``load_profile_csv``.
+
+    ``deviations`` (4, n) [m] are rows z_left, z_right, y_left, y_right.
+    """
+
+    x: np.ndarray  # (n,) strictly increasing [m]
+    deviations: np.ndarray  # (4, n) [m]
+    source: str = ""  # where it came from, for messages
+
+    def __post_init__(self) -> None:
+        self.validate()
+        object.__setattr__(self, "_spline", CubicSpline(self.x, self.deviations, axis=1))
+
+    def validate(self) -> None:
+        x, d = np.asarray(self.x), np.asarray(self.deviations)
+        if x.ndim != 1 or x.size < _MIN_POINTS:
+            raise ValueError(f"{self._where()}: need at least {_MIN_POINTS} points, got {x.size}")
+        if d.shape != (4, x.size):
+            raise ValueError(f"{self._where()}: deviations must have shape (4, {x.size}), "
+                             f"got {d.shape}")
+        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(d))):
+            raise ValueError(f"{self._where()}: values must be finite")
+        steps = np.diff(x)
+        if np.any(steps <= 0.0):
+            i = int(np.argmax(steps <= 0.0))
+            raise ValueError(f"{self._where()}: x must be strictly increasing; x[{i + 1}] = "
+                             f"{x[i + 1]!r} m follows x[{i}] = {x[i]!r} m")
+
+    def _where(self) -> str:
+        return f"profile {self.source}" if self.source else "profile"
+
+    @property
+    def x_start(self) -> float:
+        return float(self.x[0])
+
+    @property
+    def x_end(self) -> float:
+        return float(self.x[-1])
+
+    def check_coverage(self, x_start: float, x_end: float) -> None:
+        """Raise ValueError unless the profile covers [x_start, x_end] [m]."""
+        if not x_end > x_start:
+            raise ValueError(f"x_end must be > x_start, got [{x_start!r}, {x_end!r}]")
+        self._check_inside(x_start, x_end, "the run")
+
+    def _check_inside(self, lo: float, hi: float, what: str) -> None:
+        if lo < self.x_start or hi > self.x_end:
+            raise ValueError(
+                f"{self._where()} covers x in [{self.x_start:g}, {self.x_end:g}] m, shorter than "
+                f"{what} [{lo:g}, {hi:g}] m"
+            )
+
+    def rails(self, x, deriv: int = 0) -> RailDeviations:
+        """Rail deviations (or their ``deriv``-th x-derivative, deriv 0..2) at ``x`` [m]."""
+        deriv = check_deriv(deriv)
+        x = np.asarray(x, dtype=float)
+        if x.size:
+            if not np.all(np.isfinite(x)):
+                raise ValueError("x must be finite")
+            self._check_inside(float(x.min()), float(x.max()), "the requested x")
+        return RailDeviations(*self._spline(x, nu=deriv))
+
+    def wheelset_table(self, x0: float, dx: float, n: int, half_spacing: float) -> np.ndarray:
+        """(n, 3, 3) table at x0 + i dx for the solver (same layout as the spectral sample).
+
+        Axis 1: 0 lateral (y_left + y_right)/2 [m], 1 roll (z_left - z_right)/(2 half_spacing)
+        [rad], 2 vertical (z_left + z_right)/2 [m]; axis 2: value, d/dx, d2/dx2.
+        """
+        x = check_grid(x0, dx, n, half_spacing)
+        self._check_inside(float(x[0]), float(x[-1]), "the table")
+        r = np.stack([self._spline(x, nu=p) for p in range(3)], axis=1)  # (4, 3, n)
+        z_l, z_r, y_l, y_r = r
+        return wheelset_table_from_centre(0.5 * (y_l + y_r), z_l - z_r, 0.5 * (z_l + z_r),
+                                          float(half_spacing))
+
+
+def _parse_header(names: list[str], where: str) -> dict[str, tuple[int, float]]:
+    expected = ", ".join(f"{c}_m|{c}_mm" for c in PROFILE_COLUMNS)
+    found: dict[str, tuple[int, float]] = {}
+    for i, raw in enumerate(names):
+        name = raw.strip()
+        base, _, unit = name.rpartition("_")
+        if base not in PROFILE_COLUMNS or unit not in _UNIT_SCALE:
+            raise ValueError(f"{where}: unknown header column {name!r}; expected the columns "
+                             f"{expected} (unit suffix _m or _mm)")
+        if base in found:
+            raise ValueError(f"{where}: column {base!r} appears more than once in the header")
+        found[base] = (i, _UNIT_SCALE[unit])
+    missing = [c for c in PROFILE_COLUMNS if c not in found]
+    if missing:
+        raise ValueError(f"{where}: header lacks column(s) {', '.join(missing)}; expected "
+                         f"{expected}")
+    return found
+
+
+def load_profile_csv(path, x_start: float | None = None,
+                     x_end: float | None = None) -> MeasuredProfile:
+    """Load a measured profile (format in the module docstring).
+
+    If ``x_start`` and ``x_end`` [m] are given, also check that the profile covers them.
+    Raises ValueError naming the file and line for any malformed content.
+    """
+    path = Path(path)
+    where = str(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ValueError(f"cannot read profile {where}: {exc}") from None
+    columns = None
+    rows: list[list[float]] = []
+    for lineno, record in enumerate(csv.reader(text.splitlines()), start=1):
+        if not record or not "".join(record).strip() or record[0].lstrip().startswith("#"):
+            continue
+        if columns is None:
+            columns = _parse_header(record, where)
+            continue
+        if len(record) != len(PROFILE_COLUMNS):
+            raise ValueError(f"{where}, line {lineno}: expected {len(PROFILE_COLUMNS)} values, "
+                             f"got {len(record)}")
+        values = []
+        for name in PROFILE_COLUMNS:
+            col, scale = columns[name]
+            try:
+                v = float(record[col])
+            except ValueError:
+                raise ValueError(f"{where}, line {lineno}: {name} value {record[col]!r} is not "
+                                 "a number") from None
+            if not math.isfinite(v):
+                raise ValueError(f"{where}, line {lineno}: {name} value {record[col]!r} is not "
+                                 "finite")
+            values.append(v * scale)
+        rows.append(values)
+    if columns is None:
+        raise ValueError(f"{where}: no header line found (empty file?)")
+    data = np.array(rows, dtype=float).reshape(-1, len(PROFILE_COLUMNS)).T
+    profile = MeasuredProfile(data[0], np.ascontiguousarray(data[1:]), where)
+    if (x_start is None) != (x_end is None):
+        raise ValueError("give both x_start and x_end, or neither")
+    if x_start is not None:
+        profile.check_coverage(float(x_start), float(x_end))
+    return profile
