@@ -1,0 +1,67 @@
+"""``limenv simulate``: one passive passage and its maxima."""
+
+from __future__ import annotations
+
+from limenv.cli._output import print_json
+from limenv.sim.config import DEFAULT_SPECTRUM
+from limenv.sim.passage import PAPER_TABLE, run_passage, scenario_from, summary_row
+from limenv.track import SPECTRUM_NAMES
+from limenv.vehicle import LOAD_CASES
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("simulate", help="one passage of the train, its maxima",
+                              description="Simulate one passive passage of the train over "
+                                          "the bridge and print its maxima and indices.")
+    p.add_argument("--speed", type=float, default=70.0, help="train speed in km/h (default 70)")
+    p.add_argument("--load", default="AW2", choices=LOAD_CASES, help="load case (default AW2)")
+    p.add_argument("--irregularity", default=DEFAULT_SPECTRUM, choices=SPECTRUM_NAMES,
+                   help=f"irregularity spectrum (default {DEFAULT_SPECTRUM})")
+    p.add_argument("--seed", type=int, default=1, help="irregularity seed (default 1)")
+    p.add_argument("--cars", type=int, default=4, help="cars in the train (default 4)")
+    p.add_argument("--modes", type=int, default=40, help="bridge modes (default 40)")
+    p.add_argument("--dt", type=float, default=1e-3, help="time step in s (default 0.001)")
+    p.add_argument("--run-in", type=float, default=None, help="run-in length in m")
+    p.add_argument("--run-out", type=float, default=None, help="run-out length in m")
+    p.add_argument("--rerun", metavar="PATH", default=None,
+                   help="also write a rerun recording of the passage to PATH")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=run)
+
+
+def scenario_of(args):
+    fields = dict(speed_kmh=args.speed, load=args.load, irregularity=args.irregularity,
+                  n_cars=args.cars, n_modes=args.modes, dt=args.dt)
+    if args.run_in is not None:
+        fields["run_in"] = args.run_in
+    if args.run_out is not None:
+        fields["run_out"] = args.run_out
+    return scenario_from(**fields)
+
+
+def run(args) -> int:
+    scenario = scenario_of(args)  # validates before any work
+    results = run_passage(scenario, args.seed)
+    row = summary_row(results, args.seed)
+    if args.rerun:
+        from limenv.logging import record_results
+
+        record_results(results, args.rerun)
+        row["rerun"] = args.rerun
+    if args.json:
+        print_json(row)
+        return 0
+    column = 0 if scenario.load == "AW2" else 1
+    print(f"passage at {scenario.speed_kmh:g} km/h, {scenario.load}, {scenario.n_cars} cars, "
+          f"irregularity {scenario.irregularity} (seed {args.seed}), "
+          f"{scenario.bridge.n_modes} modes, dt {scenario.dt:g} s")
+    print(f"{'quantity':40s} {'simulated':>10s} {'paper max':>10s} {'allowance':>10s}")
+    for key, (aw2, aw0, allow) in PAPER_TABLE.items():
+        paper = (aw2, aw0)[column]
+        allow_s = f"{allow:10.3g}" if allow is not None else f"{'-':>10s}"
+        print(f"{key:40s} {row[key]:10.4g} {paper:10.4g} {allow_s}")
+    for key in ("sperling_vertical", "sperling_lateral", "iso2631_vertical_ms2",
+                "iso2631_lateral_ms2", "lateral_wheelset_force_kN", "prudhomme_limit_kN",
+                "derailment_factor_proportional", "gap_min_mm", "gap_max_mm"):
+        print(f"{key:40s} {row[key]:10.4g}")
+    return 0

@@ -1,0 +1,238 @@
+"""Arrays of the compiled step, assembled once from the bridge, car and LIM models.
+
+This is the only place where the condensation constants of ``limenv.sim.kernel`` are
+formed; see that module's docstring for the symbols.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from limenv.sim.kernel import KernelModel, KernelState, Layout, Workspace, make_workspace
+
+# Modes whose track-line amplitude is below this fraction of the largest one carry no
+# load from any wheel or motor and are left out of the step (their response is zero).
+UNCOUPLED_MODE_RTOL = 1e-10
+
+
+@dataclass(frozen=True)
+class Newmark:
+    """Average-acceleration constants for the step ``dt`` [s]."""
+
+    dt: float
+
+    @property
+    def a0(self) -> float:
+        return 4.0 / self.dt**2
+
+    @property
+    def a1(self) -> float:
+        return 2.0 / self.dt
+
+    @property
+    def a2(self) -> float:
+        return 4.0 / self.dt
+
+
+def coupled_modes(track_coef: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The modes with amplitude on the track line, ordered with the purely vertical ones
+    first, and for each track component the first of them with amplitude in it.
+
+    Lateral and roll coordinates then touch only the tail of the modal vector, so the
+    step skips the exactly-zero products of vertical modes with lateral coordinates.
+    """
+    amp = np.abs(track_coef).max(axis=(0, 3))  # (3 components, n)
+    tol = UNCOUPLED_MODE_RTOL * amp.max()
+    coupled = amp.max(axis=0) > tol
+    lateral_or_roll = (amp[0] > tol) | (amp[1] > tol)
+    vertical_only = np.flatnonzero(coupled & ~lateral_or_roll)
+    others = np.flatnonzero(coupled & lateral_or_roll)
+    keep = np.concatenate([vertical_only, others])
+    nv = vertical_only.size
+    comp_start = np.array([nv, nv, 0], dtype=np.int64)  # lateral, roll, vertical
+    return keep, comp_start
+
+
+def coupling_pattern(cars) -> tuple[np.ndarray, np.ndarray]:
+    """For each interface coordinate, the coordinates it is coupled to through the
+    condensed matrices of any car (T0, T1, T2)."""
+    nz = np.zeros_like(cars[0]["T0"], dtype=bool)
+    for c in cars:
+        nz |= (c["T0"] != 0) | (c["T1"] != 0) | (c["T2"] != 0)
+    ni = nz.shape[0]
+    count = nz.sum(axis=1).astype(np.int64)
+    cols = np.zeros((ni, ni), dtype=np.int64)
+    for k in range(ni):
+        idx = np.flatnonzero(nz[k])
+        cols[k, :idx.size] = idx
+    return count, cols
+
+
+def carbody_observation_rows(car, bogie_x: float) -> np.ndarray:
+    """Rows mapping u'' to car-body accelerations: vertical at (centre, front bogie,
+    rear bogie), then lateral at the same points (car-body centre of gravity height).
+
+    A point at offset x moves vertically by z - x*pitch and laterally by y + x*yaw.
+    Vehicles without a car body of 5 DOF (test vehicles) get an empty map.
+    """
+    names = list(car.dof_names)
+    needed = ["car body y", "car body yaw", "car body z", "car body pitch"]
+    if not all(n in names for n in needed):
+        return np.zeros((0, len(names)))
+    iy, iyaw, iz, ip = (names.index(n) for n in needed)
+    rows = np.zeros((6, len(names)))
+    for p, x in enumerate((0.0, bogie_x, -bogie_x)):
+        rows[p, iz] = 1.0
+        rows[p, ip] = -x
+        rows[3 + p, iy] = 1.0
+        rows[3 + p, iyaw] = x
+    return rows
+
+
+def _irregular_coordinates(car, plate_follows_track: bool) -> np.ndarray:
+    flags = np.asarray(car.iface_irregular, dtype=np.int64).copy()
+    if plate_follows_track and len(car.motor_iface):
+        flags[np.asarray(car.motor_iface).ravel()] = 1
+    return flags
+
+
+def make_layout(n_cars: int, n_motors: int, n_spans: int, n_obs: int, n_ws: int,
+                n_act: int) -> Layout:
+    sizes = [
+        ("t", 1), ("x_front", 1),
+        ("gap", n_cars * n_motors), ("gap_min", n_cars * n_motors),
+        ("lim_force", n_cars * n_motors),
+        ("deck_disp", 2 * n_spans), ("deck_acc", 2 * n_spans),
+        ("obs_acc", n_cars * n_obs),
+        ("wheel_load", 2 * n_cars * n_ws), ("lateral_force", n_cars * n_ws),
+        ("qp_flange", n_cars * n_ws), ("qp_prop", n_cars * n_ws), ("dpp", 2 * n_cars * n_ws),
+        ("stroke", n_cars * n_act), ("act_force", n_cars * n_act), ("lim_iters", 1),
+    ]
+    offsets = {}
+    pos = 0
+    for name, size in sizes:
+        offsets[name] = pos
+        pos += size
+    return Layout(width=pos, **offsets)
+
+
+def condense_car(car, nm: Newmark, speed: float) -> dict[str, np.ndarray]:
+    """Constant condensation matrices of one car at one speed."""
+    Khat = car.K + nm.a0 * car.M + nm.a1 * car.C
+    Khat_inv = np.linalg.inv(Khat)
+    P_K = Khat_inv @ car.K_uw
+    P_C = Khat_inv @ car.C_uw
+    Q = car.K_uw.T + nm.a1 * car.C_uw.T
+    S_K = car.K_ww - Q @ P_K
+    S_C = car.C_ww - Q @ P_C
+    return {
+        "Khat_inv": Khat_inv, "M": car.M, "C": car.C, "K_uw": car.K_uw, "C_uw": car.C_uw,
+        "P_K": P_K, "P_C": P_C, "Q": Q, "C_wu": car.C_uw.T.copy(),
+        "K_ww": car.K_ww, "C_ww": car.C_ww, "M_ww": car.M_ww,
+        "T0": S_K + nm.a1 * S_C + nm.a0 * car.M_ww,
+        "T1": speed * (S_C + 2.0 * nm.a1 * car.M_ww),
+        "T2": speed**2 * car.M_ww,
+        "f_static": car.f_static, "B_act": car.actuator_B,
+        "P_static": np.asarray(car.static_wheel_loads, dtype=float).reshape(-1, 2),
+    }
+
+
+def build_kernel_model(
+    bridge,
+    cars: Sequence,
+    speeds: Sequence[float],
+    x_front0: Sequence[float],
+    irr_tables: Sequence[np.ndarray],
+    irr_x0: Sequence[float],
+    irr_dx: float,
+    car_offsets: np.ndarray,
+    lim,
+    dt: float,
+    actuator_tau: float,
+    lim_tol: float = 1e-10,
+    lim_maxit: int = 20,
+    plate_follows_track: bool = True,
+) -> tuple[KernelModel, np.ndarray]:
+    """Kernel arrays for a batch of simulations (one entry per simulation in ``cars``,
+    ``speeds``, ``x_front0``, ``irr_tables``). Returns the model and the indices of the
+    bridge modes it keeps.
+
+    ``plate_follows_track``: the reaction plate sits on the same sleepers as the rails, so
+    it shares the track's vertical profile and cross-level; without it the plate moves with
+    the deck only (paper Eq. 2 read literally) and the whole rail irregularity enters the
+    magnetic gap.
+    """
+    nm = Newmark(dt)
+    keep, comp_start = coupled_modes(bridge.track_table.coef)
+    omega = np.asarray(bridge.omega)[keep]
+    cdamp = np.asarray(bridge.modal_damping)[keep]
+    per = [condense_car(car, nm, v) for car, v in zip(cars, speeds, strict=True)]
+    stacked = {k: np.ascontiguousarray(np.stack([p[k] for p in per])) for k in per[0]}
+    t_count, t_cols = coupling_pattern(per)
+    car0 = cars[0]
+    motor_x = float(np.max(np.abs(car0.iface_offset[car0.motor_iface[:, 0]]))) if len(
+        car0.motor_iface) else 0.0
+    kp = lim.kernel_params()
+    model = KernelModel(
+        diag_a=nm.a0 + nm.a1 * cdamp + omega**2,
+        cdamp=cdamp,
+        shape=np.ascontiguousarray(bridge.track_table.coef[:, :, keep, :]),
+        elem_len=float(bridge.track_table.element_length),
+        bridge_len=float(bridge.length),
+        midspan=np.ascontiguousarray(np.asarray(bridge.midspan_shapes)[:, :, keep]),
+        comp_start=comp_start,
+        t_count=t_count,
+        t_cols=t_cols,
+        iface_comp=np.asarray(car0.iface_component, dtype=np.int64),
+        iface_off=np.asarray(car0.iface_offset, dtype=float),
+        iface_irr=_irregular_coordinates(car0, plate_follows_track),
+        car_off=np.asarray(car_offsets, dtype=float),
+        motor_dofs=np.asarray(car0.motor_dofs, dtype=np.int64).reshape(-1, 3),
+        motor_iface=np.asarray(car0.motor_iface, dtype=np.int64).reshape(-1, 2),
+        ws_iface=np.asarray(car0.wheelset_iface, dtype=np.int64).reshape(-1, 3),
+        obs_rows=carbody_observation_rows(car0, motor_x),
+        half_spacing=float(car0.contact_half_spacing),
+        lim_params=kp,
+        lim_f0=float(lim.design_force),
+        lim_z0=float(lim.design_gap),
+        lim_half_len=0.5 * float(lim.motor_length),
+        lim_half_wid=0.5 * float(lim.motor_width),
+        min_clearance=float(lim.min_clearance),
+        lim_tol=float(lim_tol),
+        lim_maxit=int(lim_maxit),
+        speed=np.asarray(speeds, dtype=float),
+        x_front0=np.asarray(x_front0, dtype=float),
+        irr=np.ascontiguousarray(np.stack(irr_tables)),
+        irr_x0=np.asarray(irr_x0, dtype=float),
+        irr_dx=float(irr_dx),
+        dt=float(dt), a0=nm.a0, a1=nm.a1, a2=nm.a2,
+        lag_coef=1.0 if actuator_tau <= 0.0 else float(-np.expm1(-dt / actuator_tau)),
+        **stacked,
+    )
+    return model, keep
+
+
+def initial_state(model: KernelModel, n_cars: int) -> KernelState:
+    """Cars in static equilibrium on the rigid approach track, bridge at rest."""
+    B = model.speed.shape[0]
+    n = model.diag_a.shape[0]
+    nf = model.M.shape[1]
+    na = model.B_act.shape[2]
+    n_motor = model.motor_dofs.shape[0]
+    z = np.zeros
+    lim_w = z((B, n_cars, n_motor, 2))
+    lim_w[..., 0] = model.lim_f0
+    return KernelState(
+        q=z((B, n)), qd=z((B, n)), qdd=z((B, n)),
+        u=z((B, n_cars, nf)), ud=z((B, n_cars, nf)), udd=z((B, n_cars, nf)),
+        t=z(B), f_act=z((B, n_cars, na)), lim_u=z((B, n_cars, n_motor, 3)), lim_w=lim_w,
+        status=z(B, dtype=np.int64),
+    )
+
+
+def workspace_for(model: KernelModel, n_cars: int) -> Workspace:
+    return make_workspace(model.speed.shape[0], model.diag_a.shape[0], n_cars,
+                          model.M.shape[1], model.iface_comp.shape[0])

@@ -1,0 +1,68 @@
+"""Scenario of one passage: the train, its speed, the track and the integration."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from limenv import validation as v
+from limenv.bridge import BridgeConfig
+from limenv.vehicle import LOAD_CASES, VehicleConfig
+
+# Irregularity spectrum of the paper case (see README "Choice of the default spectrum").
+DEFAULT_SPECTRUM = "fra6"
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One passage of an ``n_cars`` LIM train over the bridge at constant speed.
+
+    The front axle starts ``run_in`` before the first abutment; the passage ends when the
+    last axle is ``run_out`` past the last abutment. The irregularity fades in with a
+    raised-cosine window over ``taper`` metres ahead of the front axle's start, so the
+    cars start in static equilibrium on a perfect track.
+    """
+
+    speed_kmh: float = 70.0  # train speed [km/h] (paper design speed)
+    load: str = "AW2"  # load case 'AW0' (tare) or 'AW2' (crush)
+    n_cars: int = 4  # cars in the train (paper Sec. 3.1)
+    irregularity: str = DEFAULT_SPECTRUM  # spectrum name (limenv.track) or 'none'
+    band: tuple[float, float] = (1.0, 80.0)  # irregularity wavelength band [m]
+    run_in: float = 60.0  # front axle distance before the bridge at t = 0 [m]
+    run_out: float = 20.0  # last axle distance past the bridge at the end [m]
+    taper: float = 20.0  # irregularity fade-in length [m]
+    dt: float = 1e-3  # physics time step [s] (paper Sec. 3.3)
+    actuator_tau: float = 0.0  # first-order lag of the active actuators [s] (0 = none)
+    lim_tol: float = 1e-10  # LIM fixed-point tolerance, relative to the design force
+    plate_follows_track: bool = True  # reaction plate shares the rails' profile (see README)
+    bridge: BridgeConfig = field(default_factory=BridgeConfig)
+    vehicle: VehicleConfig = field(default_factory=VehicleConfig)
+
+    def __post_init__(self) -> None:
+        self.validate()
+
+    def validate(self) -> None:
+        v.in_range("speed_kmh", self.speed_kmh, 0.0, 400.0, lo_open=True)
+        v.one_of("load", self.load, LOAD_CASES)
+        v.integer("n_cars", self.n_cars, 1, 64)
+        if not isinstance(self.irregularity, str):
+            raise ValueError(f"irregularity must be a spectrum name, got {self.irregularity!r}")
+        if len(self.band) != 2:
+            raise ValueError(f"band must be (shortest, longest) wavelength in m, got {self.band!r}")
+        v.positive("band[0]", self.band[0])
+        v.in_range("band[1]", self.band[1], self.band[0], 1e4, lo_open=True)
+        v.non_negative("run_in", self.run_in)
+        v.non_negative("run_out", self.run_out)
+        v.non_negative("taper", self.taper)
+        v.in_range("dt", self.dt, 0.0, 0.01, lo_open=True)
+        v.non_negative("actuator_tau", self.actuator_tau)
+        v.in_range("lim_tol", self.lim_tol, 0.0, 1e-3, lo_open=True)
+
+    @property
+    def lim(self):
+        """The LIM model (the car's, so that static loads and forces agree)."""
+        return self.vehicle.lim
+
+    @property
+    def speed(self) -> float:
+        """Train speed [m/s]."""
+        return self.speed_kmh / 3.6

@@ -1,0 +1,265 @@
+"""The coupled train-bridge simulator: configuration, model, state and irregularity.
+
+``BatchSimulator`` runs ``B`` passages over one bridge in lock-step (the vector
+environment and the sweeps use it); ``Simulator`` is the single-passage front end with
+``reset(seed)``, ``step(n_substeps, ...)`` and ``run()``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from functools import lru_cache
+
+import numpy as np
+
+from limenv.bridge import build_bridge
+from limenv.sim import kernel
+from limenv.sim.assembly import (
+    Newmark,
+    build_kernel_model,
+    condense_car,
+    initial_state,
+    make_layout,
+    workspace_for,
+)
+from limenv.sim.config import Scenario
+from limenv.sim.results import Results, StepView
+from limenv.track import make_irregularity
+from limenv.vehicle import build_car
+
+IRREGULARITY_DX = 0.05  # grid of the wheelset irregularity table [m]
+
+STATUS_TEXT = {
+    kernel.STATUS_OK: "ok",
+    kernel.STATUS_NONFINITE: "non-finite state",
+    kernel.STATUS_COLLISION: "motor struck the reaction plate",
+    kernel.STATUS_LIM_NOT_CONVERGED: "LIM force iteration did not converge",
+}
+
+
+# Scenario fields every passage of a batch shares (the compiled arrays depend on them).
+SHARED_FIELDS = ("bridge", "n_cars", "dt", "run_in", "run_out", "taper", "lim", "actuator_tau",
+                 "lim_tol", "plate_follows_track")  # 'lim' is Scenario.vehicle.lim
+
+
+class SimulationError(RuntimeError):
+    """A passage stopped on a physical failure or a numerical breakdown."""
+
+
+@lru_cache(maxsize=8)
+def _bridge(cfg):
+    return build_bridge(cfg)
+
+
+@lru_cache(maxsize=32)
+def _car(cfg, load):
+    return build_car(cfg, load)
+
+
+def _taper(x: np.ndarray, x_start: float, length: float) -> np.ndarray:
+    """Raised-cosine fade-in window and its first two x-derivatives, shape (3, len(x))."""
+    out = np.zeros((3, x.size))
+    out[0] = 1.0
+    if length <= 0.0:
+        return out
+    s = np.clip((x - x_start) / length, 0.0, 1.0)
+    inside = (s > 0.0) & (s < 1.0)
+    k = math.pi / length
+    out[0] = np.where(s <= 0.0, 0.0, np.where(inside, 0.5 * (1 - np.cos(math.pi * s)), 1.0))
+    out[1] = np.where(inside, 0.5 * k * np.sin(math.pi * s), 0.0)
+    out[2] = np.where(inside, 0.5 * k * k * np.cos(math.pi * s), 0.0)
+    return out
+
+
+class BatchSimulator:
+    """``B`` passages over one bridge stepped together by one compiled call.
+
+    All scenarios share the bridge, the number of cars, the time step, the run-in and
+    run-out lengths and the LIM model; speed, load case and irregularity may differ.
+    """
+
+    def __init__(self, scenarios: Sequence[Scenario], *, parallel: bool = False):
+        scenarios = list(scenarios)
+        if not scenarios:
+            raise ValueError("scenarios must hold at least one Scenario")
+        base = scenarios[0]
+        for i, s in enumerate(scenarios):
+            if not isinstance(s, Scenario):
+                raise ValueError(f"scenarios[{i}] must be a Scenario, got {type(s).__name__}")
+            for name in SHARED_FIELDS:
+                if getattr(s, name) != getattr(base, name):
+                    raise ValueError(f"scenarios[{i}].{name} differs from scenarios[0].{name}; "
+                                     "a batch shares it")
+        self.scenarios = scenarios
+        self.parallel = bool(parallel)
+        self.bridge = _bridge(base.bridge)
+        cars = [_car(s.vehicle, s.load) for s in scenarios]
+        self.car = cars[0]
+        car_length = base.vehicle.length
+        self.front_offset = float(np.max(self.car.iface_offset))  # front axle ahead of centre
+        self.car_offsets = -self.front_offset - car_length * np.arange(base.n_cars)
+        self.train_axle_span = float((base.n_cars - 1) * car_length
+                                     + self.front_offset - np.min(self.car.iface_offset))
+        self.x_front0 = -base.run_in
+        # the sampled track covers every axle from t = 0 to the end, plus one grid cell
+        self.track_start = self.x_front0 - self.train_axle_span - 2 * IRREGULARITY_DX
+        self.track_end = self.bridge.length + base.run_out + self.train_axle_span + 1.0
+        self.n_grid = int(math.ceil((self.track_end - self.track_start) / IRREGULARITY_DX)) + 2
+        zero_irr = np.zeros((self.n_grid, 3, 3))
+        self.model, self.kept_modes = build_kernel_model(
+            self.bridge, cars, [s.speed for s in scenarios], [self.x_front0] * len(scenarios),
+            [zero_irr] * len(scenarios), [self.track_start] * len(scenarios), IRREGULARITY_DX,
+            self.car_offsets, base.lim, base.dt, base.actuator_tau, lim_tol=base.lim_tol,
+            plate_follows_track=base.plate_follows_track)
+        self.n_motors = self.model.motor_dofs.shape[0] * base.n_cars
+        self.n_actuators = self.model.B_act.shape[2] * base.n_cars
+        self.layout = make_layout(base.n_cars, self.model.motor_dofs.shape[0],
+                                  self.model.midspan.shape[0], self.model.obs_rows.shape[0],
+                                  self.model.ws_iface.shape[0], self.model.B_act.shape[2])
+        self.state = initial_state(self.model, base.n_cars)
+        self.ws = workspace_for(self.model, base.n_cars)
+        self._done = np.zeros(len(scenarios), dtype=np.int64)
+        self._zero_currents = np.ones((len(scenarios), self.n_motors))
+        self._zero_act = np.zeros((len(scenarios), self.n_actuators))
+
+    @property
+    def size(self) -> int:
+        return len(self.scenarios)
+
+    def n_steps(self, b: int = 0) -> int:
+        """Physics steps of the whole passage of simulation ``b``."""
+        s = self.scenarios[b]
+        distance = s.run_in + self.bridge.length + self.train_axle_span + s.run_out
+        return int(math.ceil(distance / s.speed / s.dt - 1e-9))
+
+    def irregularity_table(self, scenario: Scenario, rng: np.random.Generator) -> np.ndarray:
+        """Wheelset irregularity table of a new sample drawn from ``rng``, faded in."""
+        if scenario.irregularity == "none":
+            return np.zeros((self.n_grid, 3, 3))
+        sample = make_irregularity(scenario.irregularity, rng, self.track_start, self.track_end,
+                                   band=scenario.band)
+        table = sample.wheelset_table(self.track_start, IRREGULARITY_DX, self.n_grid,
+                                      self.car.contact_half_spacing)
+        x = self.track_start + IRREGULARITY_DX * np.arange(self.n_grid)
+        # zero behind the front axle's start: every axle starts on a perfect track
+        w = _taper(x, self.x_front0, scenario.taper)
+        out = np.empty_like(table)
+        out[:, :, 0] = w[0, :, None] * table[:, :, 0]
+        out[:, :, 1] = w[1, :, None] * table[:, :, 0] + w[0, :, None] * table[:, :, 1]
+        out[:, :, 2] = (w[2, :, None] * table[:, :, 0] + 2 * w[1, :, None] * table[:, :, 1]
+                        + w[0, :, None] * table[:, :, 2])
+        return out
+
+    def reset(self, b: int, rng: np.random.Generator, scenario: Scenario | None = None) -> None:
+        """Start passage ``b`` again (optionally with a new scenario), with a new
+        irregularity sample from ``rng``."""
+        if scenario is not None:
+            base = self.scenarios[0]
+            for name in SHARED_FIELDS:
+                if getattr(scenario, name) != getattr(base, name):
+                    raise ValueError(f"scenario.{name} cannot change within a batch")
+            self.scenarios[b] = scenario
+            car = _car(scenario.vehicle, scenario.load)
+            for key, val in condense_car(car, Newmark(scenario.dt), scenario.speed).items():
+                getattr(self.model, key)[b] = val
+            self.model.speed[b] = scenario.speed
+        self.model.irr[b] = self.irregularity_table(self.scenarios[b], rng)
+        st = self.state
+        for arr in (st.q, st.qd, st.qdd, st.u, st.ud, st.udd, st.f_act, st.lim_u):
+            arr[b] = 0.0
+        st.t[b] = 0.0
+        st.lim_w[b] = 0.0
+        st.lim_w[b, ..., 0] = self.model.lim_f0
+        st.status[b] = kernel.STATUS_OK
+
+    def step(self, n_substeps: int, currents: np.ndarray | None = None,
+             actuator_force: np.ndarray | None = None,
+             out: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Advance all passages by ``n_substeps`` physics steps with constant controls.
+
+        currents: (B, n_motors) current factors I/I0 (1 = passive); actuator_force:
+        (B, n_actuators) force commands [N] (0 = passive). Returns the per-step outputs
+        (B, n_substeps, width) and the steps actually taken per passage.
+        """
+        B = self.size
+        currents = self._zero_currents if currents is None else np.ascontiguousarray(
+            currents, dtype=float)
+        actuator_force = self._zero_act if actuator_force is None else np.ascontiguousarray(
+            actuator_force, dtype=float)
+        if currents.shape != (B, self.n_motors):
+            raise ValueError(f"currents must have shape {(B, self.n_motors)}, got {currents.shape}")
+        if actuator_force.shape != (B, self.n_actuators):
+            raise ValueError(f"actuator_force must have shape {(B, self.n_actuators)}, "
+                             f"got {actuator_force.shape}")
+        if out is None or out.shape != (B, n_substeps, self.layout.width):
+            out = np.zeros((B, n_substeps, self.layout.width))
+        fn = kernel.step_batch_parallel if self.parallel else kernel.step_batch
+        fn(self.model, self.state, self.ws, currents, actuator_force, int(n_substeps), out,
+           self.layout, self._done)
+        return out, self._done.copy()
+
+
+class Simulator:
+    """One passage of the train over the bridge.
+
+    >>> sim = Simulator(Scenario(speed_kmh=70, load="AW2"))
+    >>> results = sim.run(seed=1)        # doctest: +SKIP
+    >>> results.paper_maxima()["deck_vertical_displacement_mm"]   # doctest: +SKIP
+    """
+
+    def __init__(self, scenario: Scenario | None = None):
+        self.scenario = scenario if scenario is not None else Scenario()
+        self.batch = BatchSimulator([self.scenario])
+        self.rng = np.random.default_rng()
+        self.steps_taken = 0
+
+    @property
+    def n_steps(self) -> int:
+        return self.batch.n_steps(0)
+
+    def reset(self, seed: int | None = None, *, rng: np.random.Generator | None = None,
+              scenario: Scenario | None = None) -> None:
+        """New passage: train at the start, bridge at rest, a new irregularity sample
+        drawn from ``rng`` (or from ``numpy.random.default_rng(seed)``)."""
+        if scenario is not None:
+            self.scenario = scenario
+        self.rng = rng if rng is not None else np.random.default_rng(seed)
+        self.batch.reset(0, self.rng, scenario)
+        self.steps_taken = 0
+
+    def step(self, n_substeps: int = 1, currents=None, actuator_force=None) -> StepView:
+        """Advance by ``n_substeps`` physics steps with constant controls.
+
+        currents: (n_motors,) I/I0 per motor; actuator_force: (n_actuators,) [N].
+        """
+        cur = None if currents is None else np.asarray(currents, dtype=float)[None, :]
+        act = None if actuator_force is None else np.asarray(actuator_force, dtype=float)[None]
+        out, done = self.batch.step(n_substeps, cur, act)
+        self.steps_taken += int(done[0])
+        return StepView(out[0, : done[0]], self.batch, int(self.batch.state.status[0]))
+
+    def run(self, seed: int | None = None, *, rng: np.random.Generator | None = None,
+            chunk: int = 2000) -> Results:
+        """Reset and simulate the whole passage with zero control.
+
+        Raises ``SimulationError`` on a physical failure (the results so far are kept in
+        the exception's ``results`` attribute).
+        """
+        self.reset(seed, rng=rng)
+        total = self.n_steps
+        hist = np.zeros((total, self.batch.layout.width))
+        pos = 0
+        while pos < total:
+            n = min(chunk, total - pos)
+            view = self.step(n)
+            hist[pos:pos + view.rows.shape[0]] = view.rows
+            pos += view.rows.shape[0]
+            if view.status != kernel.STATUS_OK:
+                res = Results(hist[:pos], self.batch, self.scenario, view.status)
+                err = SimulationError(f"passage stopped at t = {hist[pos - 1, 0]:.3f} s: "
+                                      f"{STATUS_TEXT[view.status]}")
+                err.results = res
+                raise err
+        return Results(hist, self.batch, self.scenario, kernel.STATUS_OK)
+

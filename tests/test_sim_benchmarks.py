@@ -1,0 +1,62 @@
+"""The coupled solver against published moving-load solutions."""
+
+import numpy as np
+import pytest
+
+from limenv.bridge.model import uniform_beam_bridge
+from limenv.lim import LimConfig
+from limenv.sim import kernel
+from limenv.sim.assembly import build_kernel_model, initial_state, make_layout, workspace_for
+from limenv.vehicle import sprung_mass_car
+
+
+def run_single_vehicle(bridge, car, speed, dt, n_steps, x0=0.0):
+    """One vehicle from x0 over a bridge with a perfect track; per-step outputs."""
+    irr = np.zeros((4, 3, 3))
+    model, _ = build_kernel_model(bridge, [car], [speed], [x0], [irr], [x0 - 1.0], 1e3,
+                                  np.zeros(1), LimConfig(), dt, 0.0)
+    st = initial_state(model, 1)
+    ws = workspace_for(model, 1)
+    lay = make_layout(1, 0, bridge.midspan_shapes.shape[0], model.obs_rows.shape[0],
+                      model.ws_iface.shape[0], 0)
+    out = np.zeros((1, n_steps, lay.width))
+    done = np.zeros(1, dtype=np.int64)
+    kernel.step_batch(model, st, ws, np.ones((1, 0)), np.zeros((1, 0)), n_steps, out, lay, done)
+    assert done[0] == n_steps
+    return out[0], lay
+
+
+def test_moving_sprung_mass_biggs_yang_yau():
+    """MODEL.md: L = 25 m, EI = 2.87 GPa x 2.90 m^4, m = 2303 kg/m, 5750 kg on 1595 kN/m,
+    undamped, 100 km/h, 10 modes: max midspan deflection 2.408 mm (static 2.206 mm)."""
+    L, EI, m = 25.0, 2.87e9 * 2.90, 2303.0
+    bridge = uniform_beam_bridge(L, EI, m, n_elem=20, n_modes=10)
+    car = sprung_mass_car(5750.0, 1595e3, 0.0)
+    v = 100 / 3.6
+    out, lay = run_single_vehicle(bridge, car, v, 1e-3, int(np.ceil(L / v / 1e-3)))
+    w_max = -out[:, lay.deck_disp + 1].min()
+    static = 5750.0 * 9.81 * L**3 / (48 * EI)
+    assert static == pytest.approx(2.206e-3, rel=1e-3)
+    assert w_max == pytest.approx(2.408e-3, rel=0.01)
+
+
+@pytest.mark.parametrize("dt", [1e-3, 2.5e-4])
+def test_sprung_mass_wheel_force_balance(dt):
+    """A very soft, heavy-damped sprung mass crawling over the span: the wheel force the
+    kernel reports stays the weight and the midspan deflection follows the influence line
+    P a (3 L^2 - 4 a^2) / (48 EI) for a load at a <= L/2."""
+    L, EI, m = 20.0, 5e9, 5000.0
+    bridge = uniform_beam_bridge(L, EI, m, n_elem=16, n_modes=12, damping_ratio=0.05)
+    mass = 2000.0
+    car = sprung_mass_car(mass, 2e5, 2e5)
+    v = 0.5  # m/s: quasi-static
+    n = int(0.5 * L / v / dt)
+    out, lay = run_single_vehicle(bridge, car, v, dt, n)
+    a = out[:, lay.x_front]
+    P = mass * 9.81
+    w_ref = P * a * (3 * L**2 - 4 * a**2) / (48 * EI)
+    w = -out[:, lay.deck_disp + 1]
+    late = a > 0.25 * L
+    np.testing.assert_allclose(w[late], w_ref[late], rtol=2e-3)
+    load = out[:, lay.wheel_load] + out[:, lay.wheel_load + 1]
+    np.testing.assert_allclose(load[late], P, rtol=2e-3)

@@ -1,0 +1,86 @@
+"""The compiled coupled step against its dense reference twin, and its invariants."""
+
+import numpy as np
+import pytest
+from naive import DenseTwin
+
+from limenv.sim import BatchSimulator, Scenario, Simulator
+
+
+@pytest.fixture(scope="module")
+def paper_batch():
+    # the paper case, the front axle 3 m before the bridge so cars run onto it at once
+    return BatchSimulator([Scenario(speed_kmh=70.0, run_in=3.0)])
+
+
+def test_kernel_equals_dense_twin(paper_batch):
+    """Random irregularity, a changed motor current and active forces: the condensed
+    kernel and the dense full-matrix twin agree to 1e-9 relative."""
+    b = paper_batch
+    b.reset(0, np.random.default_rng(3))
+    twin = DenseTwin(b)
+    n_cars = b.scenarios[0].n_cars
+    currents = np.ones(b.n_motors)
+    currents[2] = 1.1
+    act = np.zeros((n_cars, b.n_actuators // n_cars))
+    act[0, 0] = 3e3
+    act[1, 2] = -2e3
+    diff_q = diff_u = scale_q = scale_u = 0.0
+    for _ in range(400):
+        out, _ = b.step(1, currents[None], act.reshape(1, -1))
+        twin.step(currents, act)
+        diff_q = max(diff_q, np.abs(b.state.q[0] - twin.q).max())
+        diff_u = max(diff_u, max(np.abs(b.state.u[0, c] - twin.u(c)).max()
+                                 for c in range(n_cars)))
+        scale_q = max(scale_q, np.abs(twin.q).max())
+        scale_u = max(scale_u, np.abs(twin.X[: -twin.n]).max())
+    assert b.state.status[0] == 0
+    assert out[0, 0, b.layout.x_front] > 4.0  # the front car is well on the bridge
+    assert scale_q > 0.0 and scale_u > 0.0
+    assert diff_q < 1e-9 * scale_q
+    assert diff_u < 1e-9 * scale_u
+
+
+def test_step_chunking_is_bitwise_irrelevant():
+    """Stepping 1 + 99 steps or 100 at once gives identical states (determinism)."""
+    sc = Scenario(speed_kmh=80.0, run_in=2.0, n_cars=2)
+    a, c = Simulator(sc), Simulator(sc)
+    a.reset(5)
+    c.reset(5)
+    ra = np.vstack([a.step(1).rows, a.step(99).rows])
+    rc = c.step(100).rows
+    np.testing.assert_array_equal(ra, rc)
+
+
+def test_static_loads_balance_the_train_weight():
+    """On a perfect rigid track the wheels carry weight + LIM attraction and the plates
+    carry the attraction back: the track receives exactly the train weight."""
+    sc = Scenario(speed_kmh=60.0, irregularity="none", run_in=40.0, n_cars=2)
+    sim = Simulator(sc)
+    sim.reset(0)
+    view = sim.step(50)
+    car = sim.batch.car
+    g = sc.vehicle.gravity
+    weight = sc.vehicle.car_mass(sc.load) * g
+    wheels = view["wheel_load"][-1].sum()
+    lim = view["lim_force"][-1].sum()
+    assert wheels == pytest.approx(sc.n_cars * weight + lim, rel=1e-12)
+    assert lim == pytest.approx(sc.n_cars * 2 * sc.lim.design_force, rel=1e-12)
+    np.testing.assert_allclose(view["wheel_load"][-1], np.broadcast_to(
+        car.static_wheel_loads, view["wheel_load"][-1].shape), rtol=1e-12)
+    np.testing.assert_allclose(view["gap"], sc.lim.design_gap, rtol=1e-12)
+
+
+def test_batch_members_are_independent():
+    """A batch of two equals two single simulations (the parallel kernel too)."""
+    s1 = Scenario(speed_kmh=60.0, run_in=2.0, n_cars=1)
+    s2 = Scenario(speed_kmh=85.0, run_in=2.0, n_cars=1, load="AW0")
+    for parallel in (False, True):
+        batch = BatchSimulator([s1, s2], parallel=parallel)
+        batch.reset(0, np.random.default_rng(1))
+        batch.reset(1, np.random.default_rng(2))
+        out, _ = batch.step(200)
+        for i, (sc, seed) in enumerate(((s1, 1), (s2, 2))):
+            single = Simulator(sc)
+            single.reset(seed)
+            np.testing.assert_array_equal(single.step(200).rows, out[i])
