@@ -1,0 +1,68 @@
+"""``limenv bridge``: section properties, calibration and modes of the bridge model.
+
+Prints the girder section properties, the mass per length, the calibration knobs
+and the first modes (12 by default) with their type label. ``--json`` prints the
+same as one JSON object with the keys
+
+- ``section``: ``area_m2``, ``I_y_m4`` (vertical bending), ``I_z_m4`` (lateral
+  bending), ``J_m4`` (Bredt torsion constant), ``centroid_z_m`` and
+  ``shear_centre_z_m`` (heights above the girder bottom);
+- ``mass_per_length_kg_m``: ``girder``, ``secondary``, ``total``;
+- ``calibration``: ``girder_elastic_modulus_Pa`` and ``pier_width_m`` (the two
+  knobs), ``target_vertical_hz``, ``target_lateral_hz``, ``calibrated``;
+- ``modes``: list of ``{index, frequency_hz, label}``, label one of
+  longitudinal / lateral / vertical / torsion / pier (largest kinetic-energy share);
+- ``damping_ratio`` (per listed mode), ``n_modes`` (kept in the model),
+  ``n_free_dofs``, ``n_spans``, ``span_length_m``, ``length_m``,
+  ``track_eccentricity_m``, ``rail_height_m``.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from limenv.bridge import BridgeConfig, build_bridge
+from limenv.cli._output import print_json
+from limenv.validation import integer
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser("bridge", help="bridge section properties, calibration, modes",
+                                   description=__doc__.splitlines()[0])
+    parser.add_argument("--modes", type=int, default=12, help="number of modes to list (12)")
+    parser.add_argument("--elements-per-span", type=int, default=BridgeConfig.elements_per_span,
+                        help="girder elements per span (%(default)s)")
+    parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    integer("--modes", args.modes, 1)
+    model = build_bridge(BridgeConfig(elements_per_span=args.elements_per_span))
+    summary = model.summary(args.modes)
+    if args.json:
+        print_json(summary)
+        return 0
+    s, m, c = summary["section"], summary["mass_per_length_kg_m"], summary["calibration"]
+    print(f"Bridge: {summary['n_spans']} x {summary['span_length_m']:.1f} m simply supported "
+          f"spans, {summary['n_free_dofs']} DOF, {summary['n_modes']} modes kept")
+    print("Girder section (thin-walled single-cell box):")
+    print(f"  A   = {s['area_m2']:.4f} m^2")
+    print(f"  I_y = {s['I_y_m4']:.4f} m^4   (vertical bending)")
+    print(f"  I_z = {s['I_z_m4']:.4f} m^4   (lateral bending)")
+    print(f"  J   = {s['J_m4']:.4f} m^4   (Bredt)")
+    print(f"  centroid {s['centroid_z_m']:.3f} m, shear centre {s['shear_centre_z_m']:.3f} m "
+          "above the girder bottom")
+    print(f"Mass per length: girder {m['girder'] / 1e3:.2f} t/m + secondary "
+          f"{m['secondary'] / 1e3:.2f} t/m = {m['total'] / 1e3:.2f} t/m")
+    state = "calibrated" if c["calibrated"] else "as configured"
+    print(f"Calibration knobs ({state}):")
+    print(f"  girder E   = {c['girder_elastic_modulus_Pa'] / 1e9:.3f} GPa  "
+          f"(first vertical -> {c['target_vertical_hz']} Hz)")
+    print(f"  pier width = {c['pier_width_m']:.4f} m    "
+          f"(first lateral  -> {c['target_lateral_hz']} Hz)")
+    print("Modes:")
+    print("    #  f [Hz]   type")
+    for mode in summary["modes"]:
+        print(f"  {mode['index']:3d}  {mode['frequency_hz']:7.3f}  {mode['label']}")
+    return 0
