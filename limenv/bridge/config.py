@@ -8,10 +8,10 @@ as added mass, 40 modes with 2 % damping.
 The paper gives no plate thicknesses. MODEL.md infers from the paper's deck
 deflections (4.11 mm crush, 2.69 mm tare at f1 = 3.16 Hz) a total girder mass of
 about 21 t/m, i.e. about 5.1 m^2 of concrete at 2600 kg/m^3 next to the 7.75 t/m
-of secondary load. The default plates below (0.26 m slabs, 0.22 m mean
+of secondary load. The default plates below (0.26 m slabs, 0.24 m mean
 cantilevers, 0.42 m webs, haunches at the four web junctions) give 5.09 m^2 and
-20.97 t/m; the web spacing at the top slab is chosen so that the webs slope about
-1:1.7 from the 3.99 m bottom. At a fixed first frequency the girder EI scales with
+20.98 t/m; the web spacing at the top slab (5.4 m) inclines the webs about 32
+degrees from the vertical. At a fixed first frequency the girder EI scales with
 the mass (EI = m (2 f1 L^2 / pi)^2), so the static deflection under a given train
 scales with 1/m: a lighter 18.9 t/m section would give about 11 % more deflection.
 
