@@ -55,6 +55,7 @@ class KernelModel(NamedTuple):
     # bridge (shared)
     diag_a: np.ndarray  # (n,) a0 + a1*c_n + omega_n^2
     cdamp: np.ndarray  # (n,) 2 zeta_n omega_n [1/s]
+    omega2: np.ndarray  # (n,) omega_n^2 [1/s^2]
     shape: np.ndarray  # (n_elem, 3, n, 4) cubic coefficients of the track-line shapes
     elem_len: float  # [m]
     bridge_len: float  # [m]
@@ -176,6 +177,7 @@ class Layout(NamedTuple):
     lim_force: int  # n_cars*nm
     deck_disp: int  # n_spans*2 (lateral, vertical)
     deck_acc: int  # n_spans*2
+    deck_static: int  # n_spans*2 quasi-static displacement under the static car loads
     obs_acc: int  # n_cars*n_obs
     wheel_load: int  # n_cars*nws*2 (left, right)
     lateral_force: int  # n_cars*nws
@@ -570,16 +572,29 @@ def _substep(m, st, ws, b, currents, act_cmd, row, lay):
     # outputs
     row[lay.t] = t1
     row[lay.x_front] = xf
+    # quasi-static modal response to the static car loads at their current positions
+    qs = ws.Hk[b]
+    for j in range(n):
+        qs[j] = 0.0
+    for c in range(n_cars):
+        for k in range(ni):
+            if ws.onb[b, c, k]:
+                f = m.f_static[b, k]
+                for j in range(m.comp_start[m.iface_comp[k]], n):
+                    qs[j] += ws.G[b, c, k, 0, j] * f
     n_spans = m.midspan.shape[0]
     for s in range(n_spans):
         for d in range(2):
             acc_d = 0.0
             acc_a = 0.0
+            acc_s = 0.0
             for j in range(n):
                 acc_d += m.midspan[s, d, j] * q[j]
                 acc_a += m.midspan[s, d, j] * qdd[j]
+                acc_s += m.midspan[s, d, j] * qs[j] / m.omega2[j]
             row[lay.deck_disp + 2 * s + d] = acc_d
             row[lay.deck_acc + 2 * s + d] = acc_a
+            row[lay.deck_static + 2 * s + d] = acc_s
     n_obs = m.obs_rows.shape[0]
     fk = ws.fk[b]
     for c in range(n_cars):

@@ -25,6 +25,7 @@ def signal_layout(batch) -> dict[str, tuple[int, tuple[int, ...]]]:
         "gap": (lay.gap, (n_cars, nm)), "gap_min": (lay.gap_min, (n_cars, nm)),
         "lim_force": (lay.lim_force, (n_cars, nm)),
         "deck_disp": (lay.deck_disp, (n_spans, 2)), "deck_acc": (lay.deck_acc, (n_spans, 2)),
+        "deck_static": (lay.deck_static, (n_spans, 2)),
         "carbody_acc": (lay.obs_acc, (n_cars, n_obs)),
         "wheel_load": (lay.wheel_load, (n_cars, nws, 2)),
         "lateral_force": (lay.lateral_force, (n_cars, nws)),
@@ -43,6 +44,8 @@ SIGNAL_DOC = {
     "lim_force": "LIM attraction per motor [N]",
     "deck_disp": "girder midspan displacement per span [m] (span, lateral/vertical), z up",
     "deck_acc": "girder midspan acceleration per span [m/s^2]",
+    "deck_static": "quasi-static midspan displacement under the static car loads at their "
+                   "current positions (same modes) [m]",
     "carbody_acc": "car-body acceleration [m/s^2] (car, vertical at centre/front/rear bogie, "
                    "then lateral at the same points)",
     "wheel_load": "vertical wheel loads P [N] (car, wheelset, left/right)",
@@ -108,13 +111,21 @@ class Results:
 
     def paper_maxima(self) -> dict[str, float]:
         """The quantities of paper Tables 2 and 3 (maxima of absolute values; vehicle
-        quantities while the train is on the bridge), in the paper's units."""
+        quantities while the train is on the bridge), in the paper's units.
+
+        The deck lateral displacement is the vibration amplitude about the quasi-static
+        position (``deck_disp - deck_static``): the eccentric track twists the girders and
+        the piers sway under that torque by a quasi-static offset that the paper's value
+        and the code's amplitude limit do not contain (see README). The total lateral
+        displacement is in ``extra_indices``.
+        """
         s = self.signals
         on = self.on_bridge()
         cb = s["carbody_acc"][on]
+        lateral_vibration = s["deck_disp"][..., 0] - s["deck_static"][..., 0]
         return {
             "deck_vertical_displacement_mm": 1e3 * float(np.abs(s["deck_disp"][..., 1]).max()),
-            "deck_lateral_displacement_mm": 1e3 * float(np.abs(s["deck_disp"][..., 0]).max()),
+            "deck_lateral_displacement_mm": 1e3 * float(np.abs(lateral_vibration).max()),
             "deck_vertical_acceleration_cms2": 1e2 * float(np.abs(s["deck_acc"][..., 1]).max()),
             "deck_lateral_acceleration_cms2": 1e2 * float(np.abs(s["deck_acc"][..., 0]).max()),
             "carbody_vertical_acceleration_cms2": 1e2 * float(np.abs(cb[..., :3]).max()),
@@ -142,6 +153,8 @@ class Results:
         h_max = float(np.abs(s["lateral_force"][on]).max())
         gap = s["gap_min"]
         return {
+            "deck_lateral_displacement_total_mm":
+                1e3 * float(np.abs(s["deck_disp"][..., 0]).max()),
             "sperling_vertical": float(sp_v),
             "sperling_lateral": float(sp_l),
             "iso2631_vertical_ms2": float(iso_v),
