@@ -1,0 +1,86 @@
+"""``limenv paper``: the paper's passive case through the environment with zero action."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from limenv.cli._output import print_json
+from limenv.paper import (
+    LOADS,
+    PaperCase,
+    check_out_dir,
+    default_out_dir,
+    env_passage,
+    format_table,
+    run_grid,
+    table,
+    write_figures,
+    write_outputs,
+)
+from limenv.sim.config import DEFAULT_SPECTRUM
+from limenv.track import SPECTRUM_NAMES
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "paper", help="reproduce the paper's Tables 2 and 3 and Figs. 12, 13, 16, 17",
+        description="Run the paper's passive case (4-car LIM train, 3-span bridge) at every "
+                    "speed and load case through gym.make('LimBridge-v0') with zero action, "
+                    "print the maxima next to the paper's values and the allowances, and "
+                    "write CSV, JSON and PNG files.")
+    p.add_argument("--speeds", type=float, nargs=3, default=(50.0, 90.0, 5.0),
+                   metavar=("FIRST", "LAST", "STEP"), help="speed grid in km/h (default 50 90 5)")
+    p.add_argument("--loads", nargs="+", default=list(LOADS), choices=LOADS,
+                   help="load cases (default AW2 AW0)")
+    p.add_argument("--irregularity", default=DEFAULT_SPECTRUM, choices=SPECTRUM_NAMES,
+                   help=f"irregularity spectrum (default {DEFAULT_SPECTRUM})")
+    p.add_argument("--seed", type=int, default=1, help="irregularity seed (default 1)")
+    p.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
+    p.add_argument("--out", default=None, help="output folder (default logs/paper)")
+    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument("--rerun", metavar="PATH", default=None,
+                   help="also write a rerun recording of the 70 km/h AW2 passage")
+    p.add_argument("--json", action="store_true", help="print the table as JSON")
+    p.set_defaults(func=run)
+
+
+def speed_grid(first: float, last: float, step: float) -> tuple[float, ...]:
+    if step <= 0.0:
+        raise ValueError(f"speeds STEP must be > 0, got {step!r}")
+    if last < first:
+        raise ValueError(f"speeds LAST must be >= FIRST, got {first!r} .. {last!r}")
+    n = int(np.floor((last - first) / step + 1e-9)) + 1
+    return tuple(round(first + i * step, 9) for i in range(n))
+
+
+def run(args) -> int:
+    case = PaperCase(speeds_kmh=speed_grid(*args.speeds), loads=tuple(args.loads),
+                     irregularity=args.irregularity, seed=args.seed, workers=args.workers)
+    out_dir = check_out_dir(args.out) if args.out else default_out_dir()
+    rows = run_grid(case, progress=not args.json)
+    tab = table(rows)
+    paths = write_outputs(rows, tab, out_dir)
+    history = None
+    design = 70.0 if 70.0 in case.speeds_kmh else case.speeds_kmh[len(case.speeds_kmh) // 2]
+    if not args.no_figures or args.rerun:
+        _, history = env_passage(design, case.loads[0], case.irregularity, case.seed,
+                                 keep_rows=True)
+    if not args.no_figures:
+        try:
+            paths += write_figures(rows, history, out_dir)
+        except ImportError:
+            print("figures skipped: matplotlib is not installed (pip install 'limenv[figures]')")
+    if args.rerun:
+        from limenv.logging import record_results
+
+        record_results(history, args.rerun)
+        paths.append(args.rerun)
+    if args.json:
+        print_json({"table": tab, "files": [str(p) for p in paths]})
+        return 0
+    print(f"\nLIM train on the 3-span bridge, irregularity {case.irregularity} (seed "
+          f"{case.seed}), speeds {case.speeds_kmh[0]:g}-{case.speeds_kmh[-1]:g} km/h, "
+          "maxima over the speeds:")
+    print(format_table(tab))
+    print("written: " + ", ".join(str(p) for p in paths))
+    return 0

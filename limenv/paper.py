@@ -1,0 +1,229 @@
+"""Reproduction of the paper's passive case (Tables 2 and 3, Figs. 12, 13, 16, 17).
+
+Every passage runs through ``gym.make("LimBridge-v0")`` with zero action, which is the
+passive solver to the last bit (tests/test_paper.py shows it). Passages run in a pool of
+worker processes.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from limenv.sim.config import DEFAULT_SPECTRUM
+from limenv.sim.passage import PAPER_TABLE, summary_row
+from limenv.validation import in_range, integer, one_of
+
+LOADS = ("AW2", "AW0")  # the paper's columns: crush, tare
+
+
+@dataclass(frozen=True)
+class PaperCase:
+    """The grid of passages of the reproduction."""
+
+    speeds_kmh: tuple[float, ...] = tuple(float(v) for v in range(50, 95, 5))  # [km/h]
+    loads: tuple[str, ...] = LOADS
+    irregularity: str = DEFAULT_SPECTRUM
+    seed: int = 1  # irregularity seed, the same sample for every passage
+    workers: int = 2  # worker processes
+
+    def __post_init__(self) -> None:
+        if not self.speeds_kmh:
+            raise ValueError("speeds_kmh must hold at least one speed")
+        for v in self.speeds_kmh:
+            in_range("speeds_kmh", v, 0.0, 400.0, lo_open=True)
+        if not self.loads:
+            raise ValueError("loads must hold at least one load case")
+        for load in self.loads:
+            one_of("loads", load, LOADS)
+        integer("seed", self.seed, 0)
+        integer("workers", self.workers, 1)
+
+
+def env_passage(speed_kmh: float, load: str, irregularity: str, seed: int,
+                keep_rows: bool = False):
+    """One passive passage through ``gym.make("LimBridge-v0")``; returns its summary row
+    (and the ``Results`` when ``keep_rows``)."""
+    import gymnasium as gym
+
+    import limenv  # noqa: F401  (registers LimBridge-v0)
+
+    env = gym.make("LimBridge-v0", speed_kmh=speed_kmh, load=load, irregularity=irregularity,
+                   max_episode_steps=None)
+    env.reset(seed=seed)
+    zero = np.zeros(env.action_space.shape, dtype=np.float32)
+    rows = []
+    done = False
+    while not done:
+        _, _, terminated, truncated, _ = env.step(zero)
+        rows.append(env.unwrapped.last_outputs)
+        done = terminated or truncated
+    results = env.unwrapped.results(np.concatenate(rows))
+    env.close()
+    row = summary_row(results, seed)
+    return (row, results) if keep_rows else row
+
+
+def _task(args):
+    return env_passage(*args)
+
+
+def run_grid(case: PaperCase, progress: bool = True) -> list[dict]:
+    """Summary rows of every (load, speed) passage of the case, in grid order."""
+    tasks = [(v, load, case.irregularity, case.seed) for load in case.loads
+             for v in case.speeds_kmh]
+    bar = _progress(len(tasks), progress)
+    rows: list[dict] = []
+    if case.workers == 1:
+        for t in tasks:
+            rows.append(_task(t))
+            bar.update(1)
+    else:
+        with ProcessPoolExecutor(max_workers=min(case.workers, len(tasks))) as pool:
+            for row in pool.map(_task, tasks):
+                rows.append(row)
+                bar.update(1)
+    bar.close()
+    return rows
+
+
+class _NoBar:
+    def update(self, n):
+        pass
+
+    def close(self):
+        pass
+
+
+def _progress(total: int, enabled: bool):
+    if not enabled:
+        return _NoBar()
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        return _NoBar()
+    return tqdm(total=total, desc="passages", unit="passage")
+
+
+def table(rows: list[dict]) -> dict[str, dict[str, float]]:
+    """Maximum of each paper quantity over the speeds, per load case."""
+    out: dict[str, dict[str, float]] = {}
+    for load in {r["load"] for r in rows}:
+        sel = [r for r in rows if r["load"] == load]
+        out[load] = {k: max(r[k] for r in sel) for k in PAPER_TABLE}
+        out[load]["speed_of_max_deck_vertical_displacement_kmh"] = max(
+            sel, key=lambda r: r["deck_vertical_displacement_mm"])["speed_kmh"]
+    return out
+
+
+def format_table(tab: dict[str, dict[str, float]]) -> str:
+    """The reproduced maxima next to the paper's values and the allowances."""
+    loads = [lo for lo in LOADS if lo in tab]
+    head = f"{'quantity':38s}{'allowance':>10s}" + "".join(
+        f"{lo + ' sim':>10s}{lo + ' paper':>11s}" for lo in loads)
+    lines = [head, "-" * len(head)]
+    for key, (aw2, aw0, allow) in PAPER_TABLE.items():
+        paper = {"AW2": aw2, "AW0": aw0}
+        allow_s = f"{allow:10.3g}" if allow is not None else f"{'-':>10s}"
+        cells = "".join(f"{tab[lo][key]:10.4g}{paper[lo]:11.4g}" for lo in loads)
+        lines.append(f"{key:38s}{allow_s}{cells}")
+    for lo in loads:
+        lines.append(f"deck vertical displacement peaks at "
+                     f"{tab[lo]['speed_of_max_deck_vertical_displacement_kmh']:g} km/h ({lo}); "
+                     f"paper: 70 km/h")
+    return "\n".join(lines)
+
+
+def write_outputs(rows: list[dict], tab: dict, out_dir: Path) -> list[Path]:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = [out_dir / "paper_passages.csv", out_dir / "paper_table.json"]
+    with open(paths[0], "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    paper = {k: {"AW2": v[0], "AW0": v[1], "allowance": v[2]} for k, v in PAPER_TABLE.items()}
+    with open(paths[1], "w") as fh:
+        json.dump({"simulated": tab, "paper": paper, "passages": rows}, fh, indent=2)
+    return paths
+
+
+FIGURES = {
+    "fig12_deck_displacement.png": ("deck_vertical_displacement_mm", "deck_lateral_displacement_mm",
+                                    "deck midspan displacement [mm]"),
+    "fig13_deck_acceleration.png": ("deck_vertical_acceleration_cms2",
+                                    "deck_lateral_acceleration_cms2",
+                                    "deck midspan acceleration [cm/s^2]"),
+    "fig16_carbody_acceleration.png": ("carbody_vertical_acceleration_cms2",
+                                       "carbody_lateral_acceleration_cms2",
+                                       "car-body acceleration [cm/s^2]"),
+    "fig17_safety.png": ("derailment_factor", "offload_factor", "Q/P and dP/P"),
+}
+
+
+def write_figures(rows: list[dict], history, out_dir: Path) -> list[Path]:
+    """Maxima against speed (paper Figs. 12, 13, 16, 17) and the deck midspan history at
+    the design speed. Needs matplotlib (the ``figures`` extra)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    paths = []
+    for name, (key_a, key_b, ylabel) in FIGURES.items():
+        fig, ax = plt.subplots(figsize=(5.5, 3.6))
+        for load, style in (("AW2", "-"), ("AW0", "--")):
+            sel = sorted((r for r in rows if r["load"] == load), key=lambda r: r["speed_kmh"])
+            if not sel:
+                continue
+            v = [r["speed_kmh"] for r in sel]
+            ax.plot(v, [r[key_a] for r in sel], "o" + style, label=f"{key_a} ({load})")
+            ax.plot(v, [r[key_b] for r in sel], "s" + style, label=f"{key_b} ({load})")
+        ax.set_xlabel("train speed [km/h]")
+        ax.set_ylabel(ylabel)
+        ax.legend(fontsize=6)
+        ax.grid(alpha=0.3)
+        fig.tight_layout()
+        fig.savefig(out_dir / name, dpi=120)
+        plt.close(fig)
+        paths.append(out_dir / name)
+    if history is not None:
+        t = history.time
+        fig, axes = plt.subplots(2, 1, figsize=(6.5, 4.6), sharex=True)
+        for s in range(history["deck_disp"].shape[1]):
+            axes[0].plot(t, 1e3 * history["deck_disp"][:, s, 1], label=f"span {s + 1}")
+            axes[1].plot(t, 1e3 * history["deck_disp"][:, s, 0], label=f"span {s + 1}")
+        axes[0].plot(t, 1e3 * history["deck_static"][:, 1, 1], "k:", lw=1,
+                     label="span 2 quasi-static")
+        axes[0].set_ylabel("vertical [mm]")
+        axes[1].set_ylabel("lateral [mm]")
+        axes[1].set_xlabel("time [s]")
+        axes[0].set_title(f"deck midspan displacement, {history.scenario.speed_kmh:g} km/h "
+                          f"{history.scenario.load} (z up)")
+        axes[0].legend(fontsize=7)
+        for a in axes:
+            a.grid(alpha=0.3)
+        fig.tight_layout()
+        path = out_dir / "deck_midspan_history.png"
+        fig.savefig(path, dpi=120)
+        plt.close(fig)
+        paths.append(path)
+    return paths
+
+
+def default_out_dir() -> Path:
+    return Path(os.environ.get("LIMENV_LOGS", "logs")) / "paper"
+
+
+def check_out_dir(path: str | os.PathLike) -> Path:
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise ValueError(f"out must be a directory, got the file {str(p)!r}")
+    return p
+
+
