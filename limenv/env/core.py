@@ -1,0 +1,274 @@
+"""``LimBridge-v0``: active control of a LIM metro train crossing an elevated bridge."""
+
+from __future__ import annotations
+
+import numpy as np
+from gymnasium import Env, spaces
+
+from limenv.env.config import EnvConfig
+from limenv.env.engine import PassageBatch, check_options
+from limenv.env.observation import OBS_BOUND
+from limenv.env.reward import COSTS, SIGNALS, TERMS
+from limenv.sim import Results
+
+
+def check_actions(action, shape: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """Actions as float64 clipped to [-1, 1] and the number of clipped entries per row.
+
+    Raises ValueError for a wrong shape or non-finite entries."""
+    try:
+        a = np.asarray(action, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"action must be an array of floats of shape {shape}, "
+                         f"got {action!r}") from None
+    if a.shape != shape:
+        raise ValueError(f"action must have shape {shape}, got {a.shape}")
+    if not np.isfinite(a).all():
+        raise ValueError(f"action must be finite, got {a!r}")
+    a2 = a.reshape(-1, shape[-1]) if shape else a.reshape(1, 0)
+    clipped = (np.abs(a2) > 1.0).sum(axis=1)
+    return np.clip(a2, -1.0, 1.0), clipped
+
+
+def info_dict(ev: dict, b: int, clipped: int) -> dict:
+    """The info dict of passage ``b`` from the evaluated arrays (fresh plain Python values)."""
+    info = {f"reward_{k}": float(ev[k][b]) for k in TERMS}
+    info["cost"] = float(ev["cost"][b])
+    info["costs"] = {k: float(ev[f"cost_{k}"][b]) for k in COSTS}
+    for k in SIGNALS:
+        info[k] = float(ev[k][b])
+    info["action_clipped"] = int(clipped)
+    info["status"] = int(ev["status"][b])
+    info["t"] = float(ev["t"][b])
+    info["x_front"] = float(ev["x_front"][b])
+    info["speed_kmh"] = float(ev["speed_kmh"][b])
+    return info
+
+
+class LimBridgeEnv(Env):
+    """A LIM metro train crossing a multi-span elevated bridge, with active control.
+
+    ## Description
+    An ``n_cars`` train of 15-DOF linear-induction-motor cars runs at constant speed over
+    a three-span simply supported box-girder bridge (40 modes) with random track
+    irregularity; the vehicle-bridge interaction and the nonlinear LIM attraction are
+    solved every ``sim_dt`` by ``limenv.sim``. The agent acts every ``ctrl_dt`` through
+    active secondary suspension actuators, the motor currents, or both, to keep the ride
+    comfortable and the wheel-rail and motor-plate contact safe. With zero action the
+    environment is the passive solver, bit for bit.
+
+    ## Action space
+    ``Box(-1, 1, (n,), float32)``; finite values outside [-1, 1] are clipped (counted in
+    ``info["action_clipped"]``), a wrong shape or a NaN/inf raises ``ValueError``.
+
+    - ``control="suspension"`` (default), ``n = 6 n_cars``: per car, per bogie (front,
+      rear): left vertical, right vertical, lateral secondary actuator; force command
+      ``action * max_vertical_force`` (10 kN) or ``action * max_lateral_force`` (5 kN),
+      followed by the actuator with a first-order lag ``actuator_tau``. A positive force
+      pushes the car body up / to the left and the bogie the other way.
+    - ``control="motor"``, ``n = 2 n_cars``: per car, per motor (front, rear): current
+      factor ``I/I0 = 1 + current_delta * action`` (0.2); the attraction scales with its
+      square.
+    - ``control="both"``: the suspension actions of all cars, then the motor actions.
+
+    ## Observation space
+    ``Box(-10, 10, (m,), float32)``. Each entry is ``(value - offset) / scale`` of the
+    state at the end of the control step; entries are clipped to [-10, 10] (non-finite
+    values after a numerical failure become 0 or the bound). ``observation="sensors"``
+    (default), per car ``c`` (blocks of 24 for suspension or 20 for motor control, 26
+    for both):
+
+    | # in block | observation | scale (offset) |
+    |---|---|---|
+    | 0-1 | car-body vertical acceleration above the front, rear bogie | 1 m/s^2 |
+    | 2-3 | car-body lateral acceleration above the front, rear bogie (CG height) | 1 m/s^2 |
+    | 4-5 | car-body roll rate, pitch rate | 0.01 rad/s |
+    | 6-9 | front bogie vertical, lateral; rear bogie vertical, lateral acceleration | 5 m/s^2 |
+    | 10-15 | secondary stroke at each actuator (front zL, zR, y; rear zL, zR, y) | 10 mm |
+    | 16-17 | magnetic gap at the front, rear motor centre | 4 mm (10 mm design gap) |
+    | 18-23 | actuator force, in the order of the actions (suspension, both) | force limit |
+    | 18-19 (20-25 both) | motor current factor I/I0 (motor, both) | delta (1) |
+
+    then two global entries: train speed (scale 100 km/h) and front-axle position ``x``
+    along the track divided by the bridge length (x = 0 at the first abutment, negative
+    on the run-in). ``observation="full"`` gives the mechanical state instead: per car the
+    15 displacements (y, roll, yaw, z, pitch of car body, front bogie, rear bogie; 10 mm /
+    0.01 rad) and the 15 velocities (0.1 m/s, 0.1 rad/s), the actuator entries as above,
+    then the bridge modal coordinates and velocities (scaled so that 1 is 1 mm, 10 mm/s
+    at the mode's peak on the track line), then speed and position.
+    ``env.unwrapped.observation_labels`` names every entry.
+
+    ## Rewards
+    ``reward = -sum(w_k * term_k)``, every term in ``info["reward_<k>"]``, weights in
+    ``env.unwrapped.reward_weights``; scaled signals are capped at 10 before squaring:
+
+    - ``carbody_acc`` (``w_carbody_acc`` 1.0): mean over the physics steps and the
+      car-body points (centre, above each bogie; vertical and lateral) of (a / 1 m/s^2)^2
+    - ``gap`` (``w_gap`` 0.5): mean over the steps and motors of ((Z - Z0) / 4 mm)^2
+    - ``qp`` (``w_qp`` 0.5): mean over the steps of (worst Q/P / ``qp_limit``)^2
+    - ``effort`` (``w_effort`` 0.1): mean squared (clipped) action
+    - ``failure`` (``w_failure``, default the largest cost one step can have without
+      it, ``100 (w_carbody_acc + w_gap + w_qp) + w_effort``): at termination, 1 plus the
+      control steps the passage had left; failing therefore never returns more than
+      going on with the worst possible steps.
+
+    ## Safety costs and signals
+    ``info["cost"]`` (>= 0) is the sum of ``info["costs"]``: ``qp`` (1 if Q/P went
+    over ``qp_limit`` 0.8 in the step), ``dpp`` (offload factor dP/P over ``dpp_limit``
+    0.6), ``gap`` (a gap outside the 6-14 mm range of the force law), the
+    Safety-Gymnasium convention. Physical signals of the step (SI units): ``qp_max``,
+    ``dpp_max``, ``gap_min`` (over the motor footprints), ``gap_max`` (at the centres),
+    ``deck_vertical_displacement``, ``deck_vertical_acceleration``,
+    ``deck_lateral_displacement``, ``deck_lateral_acceleration`` (largest magnitude at
+    the midspans), ``carbody_acc_max``; and ``action_clipped``, ``status`` (solver status
+    code, 0 = ok), ``t`` [s], ``x_front`` [m], ``speed_kmh``.
+
+    ## Starting state
+    The front axle ``run_in`` (60 m) before the bridge, cars in static equilibrium, the
+    bridge at rest; a new irregularity sample (``irregularity``, ``band``) faded in over
+    ``taper`` metres is drawn from ``self.np_random`` at every reset, after the speed
+    (fixed or uniform in a range) and the load case (fixed or uniform among several).
+    Reset options ``speed_kmh``, ``load``, ``irregularity``, ``band`` override them for
+    one episode. ``reset(seed=s)`` reproduces an episode exactly.
+
+    ## Episode end
+    Truncation when the last axle is ``run_out`` (20 m) past the bridge (the last
+    control step may take fewer physics steps); ``gym.make`` adds a TimeLimit of the
+    paper passage (1224 steps): for slower or longer passages pass
+    ``max_episode_steps=None`` to ``gym.make``. Termination when a motor strikes its
+    reaction plate, a wheel lifts (dP/P >= 1) or the state stops being finite (solver
+    status not 0), with the failure term above.
+
+    ## Arguments
+    Every field of ``limenv.env.EnvConfig``: ``control``, ``observation``, ``ctrl_dt``
+    (0.01 s), ``sim_dt`` (0.001 s; the ratio must be an integer), ``speed_kmh`` (70 or
+    a (low, high) range), ``load`` ('AW2', or e.g. ('AW0', 'AW2')), ``irregularity``
+    ('fra6'), ``band`` ((1, 80) m), ``n_cars`` (4), ``n_modes`` (None: 40), ``run_in``,
+    ``run_out``, ``taper``, ``actuator_tau`` (0.01 s), the force limits,
+    ``current_delta``, the weights, ``qp_limit``, ``dpp_limit``, ``max_episode_steps``,
+    ``bridge``, ``vehicle`` (configuration objects; the LIM model is ``vehicle.lim``); and ``render_mode``
+    (None or 'rgb_array': a side view of the train on the bridge).
+
+    ## Solver access
+    ``env.unwrapped.batch`` is the ``BatchSimulator`` (one passage), ``last_outputs``
+    the solver output rows of the last step ((physics steps, width), columns named by
+    ``limenv.sim.signal_layout``), ``results(rows)`` builds ``limenv.sim.Results`` from
+    the concatenated rows of an episode.
+
+    ## Version history
+    - v0: initial version.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 100}
+
+    def __init__(self, render_mode: str | None = None, **kwargs):
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be None or one of "
+                             f"{self.metadata['render_modes']}, got {render_mode!r}")
+        self.render_mode = render_mode
+        self.config = EnvConfig(**kwargs)
+        self.metadata = {**self.metadata, "render_fps": round(1.0 / self.config.ctrl_dt)}
+        self._engine = PassageBatch(self.config, 1, parallel=False)
+        self.action_space = spaces.Box(-1.0, 1.0, (self._engine.n_action,), dtype=np.float32)
+        self.observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND,
+                                            (self._engine.obs_map.size,), dtype=np.float32)
+        self.last_outputs = np.zeros((0, self.batch.layout.width))
+        self._options: dict = {}
+        self._over = True
+
+    @property
+    def dt(self) -> float:
+        """Control step [s]."""
+        return self.config.ctrl_dt
+
+    @property
+    def batch(self):
+        """The ``limenv.sim.BatchSimulator`` of the passage."""
+        return self._engine.sim
+
+    @property
+    def scenario(self):
+        """The ``limenv.sim.Scenario`` of the current episode."""
+        return self._engine.scenarios[0]
+
+    @property
+    def observation_labels(self) -> tuple[str, ...]:
+        return self._engine.obs_map.labels
+
+    @property
+    def reward_weights(self) -> dict[str, float]:
+        return dict(self._engine.weights)
+
+    @property
+    def max_episode_steps(self) -> int:
+        """Control steps of the longest episode the configuration can give."""
+        return self._engine.longest_episode()
+
+    @property
+    def episode_steps(self) -> int:
+        """Control steps of the current episode's passage."""
+        e = self._engine
+        return -(-int(e.n_phys[0]) // e.substeps)
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        opts = check_options(options)
+        self._engine.reset(0, self.np_random, opts)
+        self.last_outputs = np.zeros((0, self.batch.layout.width))
+        self._over = False
+        return self._engine.observe()[0], self._engine.reset_info(0)
+
+    def step(self, action):
+        if self._over:
+            raise RuntimeError("the episode is over: call reset() before step()")
+        a, clipped = check_actions(action, self.action_space.shape)
+        e = self._engine
+        e.set_controls(a)
+        e.advance()
+        reward, ev, terminated, truncated = e.evaluate(a)
+        self.last_outputs = e.rows[0, :e.done[0]].copy()
+        term, trunc = bool(terminated[0]), bool(truncated[0])
+        self._over = term or trunc
+        return (e.observe()[0], float(reward[0]), term, trunc,
+                info_dict(ev, 0, int(clipped[0])))
+
+    def results(self, rows: np.ndarray) -> Results:
+        """``limenv.sim.Results`` of the current episode from its concatenated output rows
+        (``np.concatenate`` of ``last_outputs`` after each step)."""
+        return Results(np.asarray(rows), self.batch, self.scenario,
+                       int(self.batch.state.status[0]))
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        return side_view(self._engine, 0)
+
+
+def side_view(engine: PassageBatch, b: int, height: int = 120, width: int = 480) -> np.ndarray:
+    """RGB side view of passage ``b``: deck (midspan deflections x 500), piers, cars."""
+    sim = engine.sim
+    img = np.full((height, width, 3), 255, dtype=np.uint8)
+    s = engine.scenarios[b]
+    x_lo = -s.run_in - sim.train_axle_span
+    x_hi = sim.bridge.length + s.run_out + sim.train_axle_span
+    col = np.linspace(x_lo, x_hi, width)
+    row = engine.last_row[b]
+    lay = sim.layout
+    span = sim.bridge.length / sim.bridge.n_spans
+    deck = np.zeros(width)
+    for k in range(sim.bridge.n_spans):
+        inside = (col >= k * span) & (col <= (k + 1) * span)
+        w = row[lay.deck_disp + 2 * k + 1]
+        deck[inside] = w * np.sin(np.pi * (col[inside] - k * span) / span)
+    deck_row = np.clip(np.round(0.7 * height - 500.0 * deck * height), 0, height - 1).astype(int)
+    on = (col >= 0.0) & (col <= sim.bridge.length)
+    cols = np.flatnonzero(on)
+    img[deck_row[cols], cols] = (90, 90, 90)
+    supports = np.searchsorted(col, np.arange(sim.bridge.n_spans + 1) * span).clip(0, width - 1)
+    img[int(0.7 * height) + 1:, supports] = (150, 150, 150)
+    half = 0.5 * s.vehicle.length
+    for off in sim.car_offsets:
+        xc = row[lay.x_front] + off
+        inside = np.flatnonzero((col >= xc - half) & (col <= xc + half))
+        img[int(0.45 * height):int(0.65 * height), inside] = (200, 40, 40)
+    return img

@@ -1,0 +1,203 @@
+"""A batch of passages behind the single and the vector environment.
+
+Both environments run the same code on a ``BatchSimulator`` (one passage for
+``LimBridgeEnv``), so the vector environment reproduces single environments exactly.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+
+from limenv.env.config import EnvConfig, _band, _load_cases, _speed_range, check_irregularity
+from limenv.env.observation import ObservationMap, source_vector
+from limenv.env.reward import TERMS, StepEvaluator, max_step_cost
+from limenv.sim import BatchSimulator
+from limenv.sim.kernel import STATUS_OK
+
+RESET_OPTIONS = ("speed_kmh", "load", "irregularity", "band")
+_STATE_FIELDS = ("q", "qd", "qdd", "u", "ud", "udd", "t", "f_act", "lim_u", "lim_w", "status")
+
+
+def check_options(options) -> dict:
+    """Validated reset options (``speed_kmh``, ``load``, ``irregularity``, ``band``)."""
+    if options is None:
+        return {}
+    if not isinstance(options, dict):
+        raise ValueError(f"options must be a dict, got {type(options).__name__}")
+    out = {}
+    for key, value in options.items():
+        if key == "reset_mask":
+            continue
+        if key not in RESET_OPTIONS:
+            raise ValueError(f"unknown reset option {key!r}; accepted: {', '.join(RESET_OPTIONS)}")
+        out[key] = value
+    if "speed_kmh" in out:
+        out["speed_kmh"] = _speed_range("options['speed_kmh']", out["speed_kmh"])
+    if "load" in out:
+        out["load"] = _load_cases("options['load']", out["load"])
+    if "irregularity" in out:
+        check_irregularity("options['irregularity']", out["irregularity"])
+    if "band" in out:
+        out["band"] = _band("options['band']", out["band"])
+    return out
+
+
+class PassageBatch:
+    """``B`` passages stepped together: controls, partial final steps, observations,
+    reward terms and signals as arrays over the batch."""
+
+    def __init__(self, cfg: EnvConfig, n: int, parallel: bool = False):
+        self.cfg = cfg
+        self.base = cfg.scenario()
+        self.sim = BatchSimulator([self.base] * n, parallel=parallel)
+        self.size = n
+        self.substeps = cfg.substeps
+        sim = self.sim
+        names = sim.car.actuator_names
+        per_car = np.array([cfg.max_lateral_force if "lateral" in nm else cfg.max_vertical_force
+                            for nm in names])
+        self.act_limits = np.tile(per_car, cfg.n_cars)
+        self.n_susp = sim.n_actuators if cfg.controls_suspension else 0
+        self.n_motor = sim.n_motors if cfg.controls_motors else 0
+        self.n_action = self.n_susp + self.n_motor
+        self.obs_map = ObservationMap(sim, cfg, self.act_limits)
+        self.evaluator = StepEvaluator(sim, cfg)
+        self.weights = {"carbody_acc": cfg.w_carbody_acc, "gap": cfg.w_gap, "qp": cfg.w_qp,
+                        "effort": cfg.w_effort,
+                        "failure": (max_step_cost({"carbody_acc": cfg.w_carbody_acc,
+                                                   "gap": cfg.w_gap, "qp": cfg.w_qp,
+                                                   "effort": cfg.w_effort})
+                                    if cfg.w_failure is None else cfg.w_failure)}
+        self.currents = np.ones((n, sim.n_motors))
+        self.forces = np.zeros((n, sim.n_actuators))
+        self.rows = np.zeros((n, self.substeps, sim.layout.width))
+        self.done = np.ones(n, dtype=np.int64)
+        self.reset_row = np.zeros(sim.layout.width)
+        lay = sim.layout
+        self.reset_row[lay.gap:lay.gap + sim.n_motors] = sim.model.lim_z0
+        self.reset_row[lay.gap_min:lay.gap_min + sim.n_motors] = sim.model.lim_z0
+        self.reset_row[lay.x_front] = sim.x_front0
+        self.last_row = np.tile(self.reset_row, (n, 1))
+        self.n_phys = np.array([sim.n_steps(b) for b in range(n)], dtype=np.int64)
+        self.taken = np.zeros(n, dtype=np.int64)
+        self.steps = np.zeros(n, dtype=np.int64)
+        self.scenarios = [self.base] * n
+        self.speed_kmh = np.full(n, self.base.speed_kmh)
+
+    # -- episodes ------------------------------------------------------------------
+
+    def passage_steps(self, speed_kmh: float) -> int:
+        """Physics steps of a passage at ``speed_kmh`` (``BatchSimulator.n_steps``)."""
+        s = self.base
+        distance = s.run_in + self.sim.bridge.length + self.sim.train_axle_span + s.run_out
+        return int(math.ceil(distance / (speed_kmh / 3.6) / s.dt - 1e-9))
+
+    def longest_episode(self) -> int:
+        """Control steps of the slowest passage of the configuration."""
+        steps = math.ceil(self.passage_steps(self.cfg.speed_range[0]) / self.substeps)
+        cap = self.cfg.max_episode_steps
+        return steps if cap is None else min(steps, cap)
+
+    def draw_scenario(self, rng: np.random.Generator, options: dict):
+        lo, hi = options.get("speed_kmh", self.cfg.speed_range)
+        speed = lo if lo == hi else float(rng.uniform(lo, hi))
+        cases = options.get("load", self.cfg.load_cases)
+        load = cases[0] if len(cases) == 1 else cases[int(rng.integers(len(cases)))]
+        return replace(self.base, speed_kmh=speed, load=load,
+                       irregularity=options.get("irregularity", self.base.irregularity),
+                       band=tuple(options.get("band", self.base.band)))
+
+    def reset(self, b: int, rng: np.random.Generator, options: dict) -> None:
+        """New episode of passage ``b``: scenario and irregularity drawn from ``rng``."""
+        scenario = self.draw_scenario(rng, options)
+        old = self.sim.scenarios[b]
+        same = (old.speed_kmh, old.load, old.irregularity, old.band) == (
+            scenario.speed_kmh, scenario.load, scenario.irregularity, scenario.band)
+        self.sim.reset(b, rng, None if same else scenario)
+        self.scenarios[b] = self.sim.scenarios[b]
+        self.speed_kmh[b] = self.scenarios[b].speed_kmh
+        self.n_phys[b] = self.sim.n_steps(b)
+        self.taken[b] = 0
+        self.steps[b] = 0
+        self.currents[b] = 1.0
+        self.forces[b] = 0.0
+        self.last_row[b] = self.reset_row
+
+    # -- stepping ------------------------------------------------------------------
+
+    def set_controls(self, actions: np.ndarray) -> None:
+        """Actions (B, n_action) in [-1, 1] -> actuator force commands and current factors."""
+        if self.n_susp:
+            np.multiply(actions[:, :self.n_susp], self.act_limits, out=self.forces)
+        if self.n_motor:
+            self.currents[:] = 1.0 + self.cfg.current_delta * actions[:, self.n_susp:]
+
+    def _save(self, mask):
+        st = self.sim.state
+        return [getattr(st, f)[mask].copy() for f in _STATE_FIELDS]
+
+    def _restore(self, mask, saved) -> None:
+        st = self.sim.state
+        for f, val in zip(_STATE_FIELDS, saved, strict=True):
+            getattr(st, f)[mask] = val
+
+    def advance(self) -> None:
+        """One control step of every passage: ``substeps`` physics steps, fewer for a
+        passage whose end comes first (the others go on; the finished one is held)."""
+        R = self.substeps
+        target = np.minimum(R, self.n_phys - self.taken)
+        target[target < 1] = R  # passages past their end (awaiting a reset) just run
+        levels = np.unique(target)
+        if levels.size == 1 and levels[0] == R:
+            _, self.done[:] = self.sim.step(R, self.currents, self.forces, out=self.rows)
+        else:
+            done = np.zeros(self.size, dtype=np.int64)
+            finished = np.zeros(self.size, dtype=bool)
+            start = 0
+            for level in levels:
+                held = finished.any()
+                saved = self._save(finished) if held else None
+                out, d = self.sim.step(int(level - start), self.currents, self.forces)
+                self.rows[:, start:level] = out
+                done[~finished] += d[~finished]
+                if held:
+                    self._restore(finished, saved)
+                finished |= (target <= level) | (self.sim.state.status != STATUS_OK)
+                start = int(level)
+                if finished.all():
+                    break
+            self.done[:] = done
+        self.last_row[:] = self.rows[np.arange(self.size), self.done - 1]
+        self.taken += self.done
+        self.steps += 1
+
+    def observe(self) -> np.ndarray:
+        src = source_vector(self.last_row, self.sim.state, self.currents, self.sim.model.speed)
+        return self.obs_map(src)
+
+    def evaluate(self, actions: np.ndarray) -> tuple[np.ndarray, dict, np.ndarray, np.ndarray]:
+        """Reward (B,), info arrays, terminated (B,), truncated (B,) of the step just taken."""
+        ev = self.evaluator(self.rows, self.done, (actions * actions).mean(axis=1))
+        status = self.sim.state.status.copy()
+        terminated = (status != STATUS_OK) | ev.pop("wheel_lift")
+        left = -((self.taken - self.n_phys) // self.substeps)  # ceil of the steps left
+        ev["failure"] = np.where(terminated, 1.0 + left, 0.0)
+        reward = np.zeros(self.size)
+        for k in TERMS:
+            reward += self.weights[k] * ev[k]
+        reward = -reward
+        truncated = ~terminated & (self.taken >= self.n_phys)
+        if self.cfg.max_episode_steps is not None:
+            truncated |= ~terminated & (self.steps >= self.cfg.max_episode_steps)
+        ev["status"] = status
+        ev["t"] = self.last_row[:, self.sim.layout.t].copy()
+        ev["x_front"] = self.last_row[:, self.sim.layout.x_front].copy()
+        ev["speed_kmh"] = self.speed_kmh.copy()
+        return reward, ev, terminated, truncated
+
+    def reset_info(self, b: int) -> dict:
+        return {"t": 0.0, "x_front": float(self.sim.x_front0),
+                "speed_kmh": float(self.scenarios[b].speed_kmh), "status": STATUS_OK}

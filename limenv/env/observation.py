@@ -1,0 +1,142 @@
+"""Observation vectors of LimBridge-v0: which solver quantities, in which order, how scaled.
+
+Every entry is ``(source value - offset) * scale`` of one element of a flat per-passage
+source vector (the last output row of the step, then the mechanical state and the
+controls, see ``source_vector``). Scales make the entries of order one on the paper case;
+values are clipped to ``[-OBS_BOUND, OBS_BOUND]`` (non-finite ones after a numerical
+failure become 0 or the bound) so that the observation space always contains them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+OBS_BOUND = 10.0  # bound of every scaled observation entry [-]
+
+ACC_CARBODY = 1.0  # car-body acceleration scale [m/s^2]
+ACC_BOGIE = 5.0  # bogie acceleration scale [m/s^2]
+RATE_CARBODY = 0.01  # car-body roll and pitch rate scale [rad/s]
+STROKE = 0.01  # secondary suspension stroke scale [m]
+GAP = 0.004  # magnetic gap deviation scale [m] (half the 6-14 mm fit range)
+SPEED = 100.0 / 3.6  # train speed scale [m/s] (100 km/h)
+DISP = 0.01  # vehicle displacement scale [m] and rotation scale [rad]
+VEL = 0.1  # vehicle velocity scale [m/s] and rate scale [rad/s]
+DECK_DISP = 1e-3  # peak track-line displacement of a bridge mode [m]
+DECK_VEL = 1e-2  # peak track-line velocity of a bridge mode [m/s]
+
+BODIES = ("car body", "front bogie", "rear bogie")
+MOTIONS = ("y", "roll", "yaw", "z", "pitch")  # per-body DOF order of the solver
+N_DOF = len(BODIES) * len(MOTIONS)
+ROTATIONS = {1, 2, 4}
+
+
+class SourceLayout:
+    """Offsets of the blocks of the flat source vector of one passage."""
+
+    def __init__(self, width: int, n_cars: int, n_act: int, n_motors: int, n_modes: int):
+        sizes = [("row", width), ("u", n_cars * N_DOF), ("ud", n_cars * N_DOF),
+                 ("udd", n_cars * N_DOF), ("f_act", n_act), ("current", n_motors),
+                 ("q", n_modes), ("qd", n_modes), ("speed", 1)]
+        self.offset = {}
+        pos = 0
+        for name, size in sizes:
+            self.offset[name] = pos
+            pos += size
+        self.size = pos
+
+
+def source_vector(rows: np.ndarray, state, currents: np.ndarray, speed: np.ndarray
+                  ) -> np.ndarray:
+    """(B, size) source vectors from the last output rows (B, width), the kernel state,
+    the motor current factors (B, n_motors) and the speeds (B,) [m/s]."""
+    B = rows.shape[0]
+    return np.concatenate([
+        rows, state.u.reshape(B, -1), state.ud.reshape(B, -1), state.udd.reshape(B, -1),
+        state.f_act.reshape(B, -1), currents, state.q, state.qd, speed[:, None]], axis=1)
+
+
+class ObservationMap:
+    """Selection, offsets and scales of the observation entries of one configuration."""
+
+    def __init__(self, sim, cfg, act_limits: np.ndarray):
+        lay = sim.layout
+        n_cars = cfg.n_cars
+        nm = sim.model.motor_dofs.shape[0]
+        na = sim.model.B_act.shape[2]
+        n_obs_pts = sim.model.obs_rows.shape[0]
+        n_modes = sim.model.diag_a.shape[0]
+        self.src = SourceLayout(lay.width, n_cars, n_cars * na, n_cars * nm, n_modes)
+        o = self.src.offset
+        z0 = float(sim.model.lim_z0)
+        entries: list[tuple[str, int, float, float]] = []
+
+        def add(label, index, scale, offset=0.0):
+            entries.append((label, index, offset, scale))
+
+        def actuators(c):
+            if cfg.controls_suspension:
+                for a in range(na):
+                    add(f"car {c} actuator force {a}", o["f_act"] + c * na + a,
+                        1.0 / act_limits[c * na + a])
+            if cfg.controls_motors:
+                for k in range(nm):
+                    add(f"car {c} motor {k} current", o["current"] + c * nm + k,
+                        1.0 / cfg.current_delta, 1.0)
+
+        if cfg.observation == "sensors":
+            for c in range(n_cars):
+                base = lay.obs_acc + c * n_obs_pts
+                for p, where in ((1, "front"), (2, "rear")):
+                    add(f"car {c} body vertical acc {where}", base + p, 1.0 / ACC_CARBODY)
+                for p, where in ((4, "front"), (5, "rear")):
+                    add(f"car {c} body lateral acc {where}", base + p, 1.0 / ACC_CARBODY)
+                add(f"car {c} body roll rate", o["ud"] + c * N_DOF + 1, 1.0 / RATE_CARBODY)
+                add(f"car {c} body pitch rate", o["ud"] + c * N_DOF + 4, 1.0 / RATE_CARBODY)
+                for j, where in ((1, "front"), (2, "rear")):
+                    add(f"car {c} {where} bogie vertical acc", o["udd"] + c * N_DOF + 5 * j + 3,
+                        1.0 / ACC_BOGIE)
+                    add(f"car {c} {where} bogie lateral acc", o["udd"] + c * N_DOF + 5 * j,
+                        1.0 / ACC_BOGIE)
+                for a in range(na):
+                    add(f"car {c} stroke {a}", lay.stroke + c * na + a, 1.0 / STROKE)
+                for k in range(nm):
+                    add(f"car {c} motor {k} gap", lay.gap + c * nm + k, 1.0 / GAP, z0)
+                actuators(c)
+        else:
+            for c in range(n_cars):
+                for name, scale in (("u", DISP), ("ud", VEL)):
+                    for i in range(N_DOF):
+                        body, motion = BODIES[i // 5], MOTIONS[i % 5]
+                        add(f"car {c} {body} {motion} {name}", o[name] + c * N_DOF + i,
+                            1.0 / scale)
+                actuators(c)
+            peak = self._mode_peaks(sim.model.shape, sim.model.elem_len)
+            for n in range(n_modes):
+                add(f"bridge mode {n} q", o["q"] + n, peak[n] / DECK_DISP)
+            for n in range(n_modes):
+                add(f"bridge mode {n} qd", o["qd"] + n, peak[n] / DECK_VEL)
+        add("speed", o["speed"], 1.0 / SPEED)
+        add("front axle position / bridge length", lay.x_front, 1.0 / float(sim.bridge.length))
+        self.labels = tuple(e[0] for e in entries)
+        self.index = np.array([e[1] for e in entries], dtype=np.intp)
+        self.offset = np.array([e[2] for e in entries])
+        self.scale = np.array([e[3] for e in entries])
+
+    @staticmethod
+    def _mode_peaks(coef: np.ndarray, elem_len: float) -> np.ndarray:
+        """Largest lateral or vertical track-line amplitude of each mode, over the element
+        ends (coefficients (n_elem, 3, n_modes, 4) of the cubic in the local coordinate)."""
+        powers = elem_len ** np.arange(4)
+        trans = coef[:, [0, 2]]
+        ends = np.maximum(np.abs(trans[..., 0]), np.abs(trans @ powers)).max(axis=(0, 1))
+        return np.where(ends > 0.0, ends, 1.0)
+
+    @property
+    def size(self) -> int:
+        return self.index.size
+
+    def __call__(self, src: np.ndarray) -> np.ndarray:
+        """(B, size) float32 observations from (B, source size) source vectors."""
+        x = (src[:, self.index] - self.offset) * self.scale
+        x = np.nan_to_num(x, nan=0.0, posinf=OBS_BOUND, neginf=-OBS_BOUND)
+        return np.clip(x, -OBS_BOUND, OBS_BOUND).astype(np.float32)
