@@ -128,7 +128,10 @@ def condense_car(car, nm: Newmark, speed: float) -> dict[str, np.ndarray]:
     Q = car.K_uw.T + nm.a1 * car.C_uw.T
     S_K = car.K_ww - Q @ P_K
     S_C = car.C_ww - Q @ P_C
+    dofs = np.asarray(car.motor_dofs, dtype=np.int64).reshape(-1, 3)
+    QKB = (Q @ Khat_inv[:, dofs.ravel()]).reshape(Q.shape[0], dofs.shape[0], 3)
     return {
+        "QKB": QKB,
         "Khat_inv": Khat_inv, "M": car.M, "C": car.C, "K_uw": car.K_uw, "C_uw": car.C_uw,
         "P_K": P_K, "P_C": P_C, "Q": Q, "C_wu": car.C_uw.T.copy(),
         "K_ww": car.K_ww, "C_ww": car.C_ww, "M_ww": car.M_ww,

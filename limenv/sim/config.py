@@ -9,7 +9,7 @@ from limenv.bridge import BridgeConfig
 from limenv.vehicle import LOAD_CASES, VehicleConfig
 
 # Irregularity spectrum of the paper case (see README "Choice of the default spectrum").
-DEFAULT_SPECTRUM = "fra6"
+DEFAULT_SPECTRUM = "china_ballastless"
 
 
 @dataclass(frozen=True)

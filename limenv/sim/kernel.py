@@ -70,6 +70,7 @@ class KernelModel(NamedTuple):
     P_K: np.ndarray  # (B, nf, ni) Khat_inv @ K_uw
     P_C: np.ndarray  # (B, nf, ni) Khat_inv @ C_uw
     Q: np.ndarray  # (B, ni, nf) K_uw^T + a1 C_uw^T
+    QKB: np.ndarray  # (B, ni, nm, 3) Q Khat_inv restricted to the motor DOF columns
     C_wu: np.ndarray  # (B, ni, nf) C_uw^T
     K_ww: np.ndarray  # (B, ni, ni)
     C_ww: np.ndarray  # (B, ni, ni)
@@ -141,10 +142,12 @@ class Workspace(NamedTuple):
     onb: np.ndarray  # (B, n_cars, ni) int64: 1 where the coordinate is on the bridge
     wc: np.ndarray  # (B, n_cars, ni, 3) parts of w, w', w'' independent of q_{n+1}
     base_u: np.ndarray  # (B, n_cars, nf) car right-hand side without LIM forces
-    fbase: np.ndarray  # (B, n_cars, ni) interface force without LIM, u and q_{n+1} terms
+    hu_v: np.ndarray  # (B, nf) u'_{n+1} = a1 u_{n+1} + hu_v (one car at a time)
+    hu_a: np.ndarray  # (B, nf) u''_{n+1} = a0 u_{n+1} + hu_a
     fc: np.ndarray  # (B, n_cars, ni) interface force for q_{n+1} = 0
     ubar: np.ndarray  # (B, n_cars, nf) car DOF for q_{n+1} = 0
-    urhs: np.ndarray  # (B, nf)
+    ubar0: np.ndarray  # (B, n_cars, nf) ... without LIM forces
+    fc0: np.ndarray  # (B, n_cars, ni) interface force for q_{n+1} = 0 without LIM forces
     A: np.ndarray  # (B, n, n) coupled modal matrix, then its LU factors
     Hk: np.ndarray  # (B, n)
     q1: np.ndarray  # (B, n)
@@ -160,8 +163,9 @@ def make_workspace(B: int, n: int, n_cars: int, nf: int, ni: int) -> Workspace:
         hv=z((B, n)), ha=z((B, n)), rhs0=z((B, n)), shp=z((B, 3, n)), rr=z((B, 3)),
         rslope=z((B, n_cars, ni)),
         G=z((B, n_cars, ni, 3, n)), onb=z((B, n_cars, ni), dtype=np.int64),
-        wc=z((B, n_cars, ni, 3)), base_u=z((B, n_cars, nf)), fbase=z((B, n_cars, ni)),
-        fc=z((B, n_cars, ni)), ubar=z((B, n_cars, nf)), urhs=z((B, nf)), A=z((B, n, n)),
+        wc=z((B, n_cars, ni, 3)), base_u=z((B, n_cars, nf)), hu_v=z((B, nf)), hu_a=z((B, nf)),
+        fc=z((B, n_cars, ni)), ubar=z((B, n_cars, nf)), ubar0=z((B, n_cars, nf)),
+        fc0=z((B, n_cars, ni)), A=z((B, n, n)),
         Hk=z((B, n)), q1=z((B, n)), u1=z((B, n_cars, nf)), w1=z((B, n_cars, ni)),
         gq=z((B, n_cars, ni, 3)), fk=z((B, ni)),
     )
@@ -327,63 +331,81 @@ def _lim_update(m, b, st, ws, c, u_car, w_car, currents, row, lay):
 @njit(cache=True)
 def _car_constant_parts(m, b, st, ws, c):
     """ubar: the car's new DOF for q_{n+1} = 0, and fc: its interface forces for
-    q_{n+1} = 0, from the stored base right-hand side and the current LIM forces."""
+    q_{n+1} = 0, for the current LIM forces. The LIM-free parts ``ubar0``, ``fc0`` are
+    formed once per step; the LIM forces enter through the motor columns of Khat_inv and
+    of Q Khat_inv."""
     nf = m.M.shape[1]
     ni = m.iface_comp.shape[0]
     nm = m.motor_dofs.shape[0]
-    rhs = ws.urhs[b]
     for i in range(nf):
-        rhs[i] = ws.base_u[b, c, i]
-    for k in range(nm):
-        for j in range(3):
-            rhs[m.motor_dofs[k, j]] += st.lim_u[b, c, k, j]
-    for i in range(nf):
-        acc = 0.0
-        for j in range(nf):
-            acc += m.Khat_inv[b, i, j] * rhs[j]
+        acc = ws.ubar0[b, c, i]
+        for k in range(nm):
+            for j in range(3):
+                acc += m.Khat_inv[b, i, m.motor_dofs[k, j]] * st.lim_u[b, c, k, j]
         ws.ubar[b, c, i] = acc
-    for k in range(ni):
-        acc = ws.fbase[b, c, k]
-        for j in range(nf):
-            acc -= m.Q[b, k, j] * ws.ubar[b, c, j]
-        ws.fc[b, c, k] = acc
+    for i in range(ni):
+        acc = ws.fc0[b, c, i]
+        for k in range(nm):
+            for j in range(3):
+                acc -= m.QKB[b, i, k, j] * st.lim_u[b, c, k, j]
+        ws.fc[b, c, i] = acc
     for k in range(nm):
         ws.fc[b, c, m.motor_iface[k, 0]] += st.lim_w[b, c, k, 0] - m.lim_f0
         ws.fc[b, c, m.motor_iface[k, 1]] += st.lim_w[b, c, k, 1]
 
 
 @njit(cache=True)
-def _recover_car(m, b, ws, c, q1, u_out, w_out):
-    """Car DOF and interface displacements for the modal solution ``q1``."""
+def _recover_car(m, b, ws, c, q1, u_out, w_out, full):
+    """Interface displacements and car DOF for the modal solution ``q1``.
+
+    With ``full`` False only what the LIM forces need (the motor DOF of ``u``, and
+    ``G q``, ``G' q`` for ``w`` and the plate slope); with ``full`` also ``G'' q`` and
+    every DOF."""
     nf = m.M.shape[1]
     ni = m.iface_comp.shape[0]
+    nm = m.motor_dofs.shape[0]
     n = q1.shape[0]
     v = m.speed[b]
     for k in range(ni):
         if ws.onb[b, c, k]:
             g0 = 0.0
             g1 = 0.0
-            g2 = 0.0
             for j in range(m.comp_start[m.iface_comp[k]], n):
                 g0 += ws.G[b, c, k, 0, j] * q1[j]
                 g1 += ws.G[b, c, k, 1, j] * q1[j]
-                g2 += ws.G[b, c, k, 2, j] * q1[j]
             ws.gq[b, c, k, 0] = g0
             ws.gq[b, c, k, 1] = g1
-            ws.gq[b, c, k, 2] = g2
+            if full:
+                g2 = 0.0
+                for j in range(m.comp_start[m.iface_comp[k]], n):
+                    g2 += ws.G[b, c, k, 2, j] * q1[j]
+                ws.gq[b, c, k, 2] = g2
         else:
             ws.gq[b, c, k, 0] = 0.0
             ws.gq[b, c, k, 1] = 0.0
             ws.gq[b, c, k, 2] = 0.0
         w_out[k] = ws.gq[b, c, k, 0] + ws.wc[b, c, k, 0]
-    for i in range(nf):
-        acc = ws.ubar[b, c, i]
-        for k in range(ni):
-            if ws.onb[b, c, k]:
-                wq0 = ws.gq[b, c, k, 0]
-                wq1 = m.a1 * wq0 + v * ws.gq[b, c, k, 1]
-                acc -= m.P_K[b, i, k] * wq0 + m.P_C[b, i, k] * wq1
-        u_out[i] = acc
+    if full:
+        for i in range(nf):
+            u_out[i] = _car_dof(m, b, ws, c, i, v)
+    else:
+        for k in range(nm):
+            for j in range(3):
+                i = m.motor_dofs[k, j]
+                u_out[i] = _car_dof(m, b, ws, c, i, v)
+
+
+@njit(cache=True)
+def _car_dof(m, b, ws, c, i, v):
+    """Car DOF ``i`` = ubar_i - P_K w_q - P_C w_q' over the coordinates on the bridge."""
+    ni = m.iface_comp.shape[0]
+    acc = ws.ubar[b, c, i]
+    for k in range(ni):
+        if ws.onb[b, c, k]:
+            wq0 = ws.gq[b, c, k, 0]
+            wq1 = m.a1 * wq0 + v * ws.gq[b, c, k, 1]
+            acc -= m.P_K[b, i, k] * wq0 + m.P_C[b, i, k] * wq1
+    return acc
 
 
 @njit(cache=True)
@@ -453,26 +475,34 @@ def _substep(m, st, ws, b, currents, act_cmd, row, lay):
             ws.wc[b, c, k, 1] = w1
             ws.wc[b, c, k, 2] = w2
         # the car's right-hand side without LIM forces: Newmark history + track input
+        hu_v = ws.hu_v[b]
+        hu_a = ws.hu_a[b]
+        for j in range(nf):
+            hu_v[j] = -a1 * st.u[b, c, j] - st.ud[b, c, j]
+            hu_a[j] = -a0 * st.u[b, c, j] - a2 * st.ud[b, c, j] - st.udd[b, c, j]
         for i in range(nf):
             acc = 0.0
             for j in range(nf):
-                hu_v = -a1 * st.u[b, c, j] - st.ud[b, c, j]
-                hu_a = -a0 * st.u[b, c, j] - a2 * st.ud[b, c, j] - st.udd[b, c, j]
-                acc -= m.M[b, i, j] * hu_a + m.C[b, i, j] * hu_v
+                acc -= m.M[b, i, j] * hu_a[j] + m.C[b, i, j] * hu_v[j]
             for k in range(ni):
                 acc -= m.K_uw[b, i, k] * ws.wc[b, c, k, 0] + m.C_uw[b, i, k] * ws.wc[b, c, k, 1]
             for a in range(na):
                 acc += m.B_act[b, i, a] * st.f_act[b, c, a]
             ws.base_u[b, c, i] = acc
-        # interface force for u = 0, q_{n+1} = 0 (the -Q ubar part is added per iteration)
+        for i in range(nf):
+            acc = 0.0
+            for j in range(nf):
+                acc += m.Khat_inv[b, i, j] * ws.base_u[b, c, j]
+            ws.ubar0[b, c, i] = acc
+        # interface force for q_{n+1} = 0 without LIM forces
         for k in range(ni):
             acc = m.f_static[b, k]
             for j in range(nf):
-                acc += m.C_wu[b, k, j] * (a1 * st.u[b, c, j] + st.ud[b, c, j])
+                acc -= m.C_wu[b, k, j] * hu_v[j] + m.Q[b, k, j] * ws.ubar0[b, c, j]
             for j in range(ni):
                 acc -= (m.K_ww[b, k, j] * ws.wc[b, c, j, 0] + m.C_ww[b, k, j] * ws.wc[b, c, j, 1]
                         + m.M_ww[b, k, j] * ws.wc[b, c, j, 2])
-            ws.fbase[b, c, k] = acc
+            ws.fc0[b, c, k] = acc
 
     # coupled modal matrix
     A = ws.A[b]
@@ -537,7 +567,7 @@ def _substep(m, st, ws, b, currents, act_cmd, row, lay):
         change = 0.0
         collide = False
         for c in range(n_cars):
-            _recover_car(m, b, ws, c, q1, u1[c], w1v[c])
+            _recover_car(m, b, ws, c, q1, u1[c], w1v[c], False)
             ch, col = _lim_update(m, b, st, ws, c, u1[c], w1v[c], currents, row, lay)
             change = max(change, ch)
             collide = collide or col
@@ -546,6 +576,8 @@ def _substep(m, st, ws, b, currents, act_cmd, row, lay):
             break
     # the LIM forces stored now belong to (u1, w1); the accepted step used the previous
     # iterate, within the tolerance.
+    for c in range(n_cars):
+        _recover_car(m, b, ws, c, q1, u1[c], w1v[c], True)
 
     # Newmark update
     for j in range(n):
