@@ -1,6 +1,6 @@
 """Sweep throughput: passages per second of the paper scenario on 1 and 2 workers.
 
-The paper scenario (70 km/h, AW2, 4 cars, 40 modes, FRA class 6 track) runs through the
+The paper scenario (70 km/h, AW2, 4 cars, 40 modes, default irregularity) runs through the
 local process pool (and with ``--dask`` a LocalCluster) after one warm-up round, so the
 timings are steady state: workers started, kernels loaded from numba's cache, the bridge
 built. Reports the median over repeats, the speed-up and the scaling efficiency
@@ -24,8 +24,7 @@ from limenv.sweep import default_workers, open_backend, parse_sweep
 
 def paper_tasks(seeds):
     spec = parse_sweep({"seeds": list(seeds), "parameters": {"speed_kmh": [70.0]},
-                        "fixed": {"load": "AW2", "n_cars": 4, "n_modes": 40,
-                                  "irregularity": "fra6"}})
+                        "fixed": {"load": "AW2", "n_cars": 4, "n_modes": 40}})
     return spec.tasks()
 
 

@@ -1,5 +1,5 @@
-# The paper's train (4 cars, 40 modes, FRA class 6 track) over a range of speeds, tare
-# and crush loads, five irregularity samples each: 50 passages.
+# The paper's train (4 cars, 40 modes, the default irregularity spectrum) over a range of
+# speeds, tare and crush loads, five irregularity samples each: 50 passages.
 name: paper_grid
 description: maxima of the paper's Tables 2 and 3 against speed, both load cases
 design: grid
@@ -11,4 +11,3 @@ parameters:
 fixed:
   n_cars: 4
   n_modes: 40
-  irregularity: fra6
