@@ -1,0 +1,168 @@
+"""Episode recordings of LimBridge-v0: round trip, opt-out, interrupted episodes."""
+
+import gc
+import os
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+pytest.importorskip("rerun")
+gym = pytest.importorskip("gymnasium")
+pytest.importorskip("limenv.env")
+
+from rerun.chunk import RrdReader  # noqa: E402
+
+import limenv  # noqa: E402, F401  (registers LimBridge-v0)
+from limenv.logging import ENV_VAR, RerunRecorder, read_series  # noqa: E402
+
+pytestmark = pytest.mark.filterwarnings("ignore:RRD file has no footer")
+
+ENV_KW = dict(n_cars=1, n_modes=10, run_in=5.0, run_out=2.0, speed_kmh=150.0)
+
+
+def _make():
+    return gym.make("LimBridge-v0", **ENV_KW)
+
+
+def _actions(env, n, seed=7):
+    rng = np.random.default_rng(seed)
+    return rng.uniform(-1.0, 1.0, (n,) + env.action_space.shape).astype(np.float32)
+
+
+def _rollout(env, actions, seed=11, max_steps=None):
+    """Observations, rewards, infos and solver rows of one episode."""
+    obs, info = env.reset(seed=seed)
+    out = {"obs": [obs], "reward": [], "info": [info], "rows": []}
+    for k, a in enumerate(actions):
+        obs, r, term, trunc, info = env.step(a)
+        out["obs"].append(obs)
+        out["reward"].append(r)
+        out["info"].append(info)
+        out["rows"].append(env.unwrapped.last_outputs.copy())
+        if term or trunc or (max_steps is not None and k + 1 >= max_steps):
+            break
+    return out
+
+
+@pytest.fixture(scope="module")
+def reference():
+    env = _make()
+    acts = _actions(env, 1000)
+    ref = _rollout(env, acts)
+    env.close()
+    return acts, ref
+
+
+def test_episode_round_trip_equals_info(tmp_path, reference, monkeypatch):
+    monkeypatch.delenv(ENV_VAR, raising=False)
+    acts, ref = reference
+    env = RerunRecorder(_make(), tmp_path / "rec")
+    got = _rollout(env, acts)
+    env.close()
+    # recording changes nothing
+    np.testing.assert_array_equal(np.array(got["obs"]), np.array(ref["obs"]))
+    assert got["reward"] == ref["reward"]
+    path = tmp_path / "rec" / "episode-00000.rrd"
+    assert env.recorder.paths == [path]
+    infos = ref["info"][1:]
+    for key in ("gap_min", "gap_max", "carbody_acc_max", "reward_carbody_acc", "costs/qp"):
+        t, vals = read_series(path, f"/env/info/{key}")
+        sub = key.split("/")
+        expected = [i[sub[0]][sub[1]] if len(sub) == 2 else i[key] for i in infos]
+        np.testing.assert_array_equal(vals[:, 0], expected)
+    steps, reward = read_series(path, "/env/reward", timeline="env_step")
+    np.testing.assert_array_equal(steps, np.arange(1, len(infos) + 1))
+    np.testing.assert_array_equal(reward[:, 0], ref["reward"])
+    _, act = read_series(path, "/env/action")
+    np.testing.assert_array_equal(act, acts[:len(infos)].astype(float))
+    rows = np.concatenate(ref["rows"])
+    res = env.unwrapped.results(rows)
+    _, gap = read_series(path, "/metrics/gap")
+    np.testing.assert_array_equal(gap, res["gap"][:, 0])  # one car
+    t, acc = read_series(path, "/metrics/carbody_acc")
+    np.testing.assert_array_equal(acc, res["carbody_acc"][:, 0])
+    np.testing.assert_allclose(t, res.time, atol=1e-9, rtol=0)
+    # per control step, the logged physics-rate gap reaches the gap_max of info
+    ends = np.cumsum([r.shape[0] for r in ref["rows"]])
+    per_step = [g.max() for g in np.split(gap, ends[:-1])]
+    np.testing.assert_array_equal(per_step, [i["gap_max"] for i in infos])
+    entities = {c.entity_path for c in RrdReader(str(path)).stream().to_chunks()}
+    for e in ("/world/bridge/girders", "/world/train/car_1/body", "/world/train/car_1/wheelsets",
+              "/world/train/car_1/front_bogie/motor", "/world/track/reaction_plate"):
+        assert e in entities
+
+
+def test_disabled_by_environment_variable(tmp_path, reference, monkeypatch):
+    monkeypatch.setenv(ENV_VAR, "0")
+    acts, ref = reference
+    env = RerunRecorder(_make(), tmp_path / "off")
+    got = _rollout(env, acts)
+    env.close()
+    assert env.recorder is None
+    assert not (tmp_path / "off").exists()
+    np.testing.assert_array_equal(np.array(got["obs"]), np.array(ref["obs"]))
+    assert got["reward"] == ref["reward"]
+
+
+def test_episodes_get_numbered_files(tmp_path, monkeypatch):
+    monkeypatch.delenv(ENV_VAR, raising=False)
+    env = RerunRecorder(_make(), tmp_path / "run.rrd", flush_steps=3)
+    for seed in (1, 2):
+        _rollout(env, _actions(env, 5), seed=seed, max_steps=5)
+    env.close()
+    assert env.recorder.paths == [tmp_path / "run-00000.rrd", tmp_path / "run-00001.rrd"]
+    for k, p in enumerate(env.recorder.paths):
+        assert [r.recording_id for r in RrdReader(str(p)).recordings()] == [f"run-{k:05d}"]
+        steps, _ = read_series(p, "/env/reward", timeline="env_step")
+        np.testing.assert_array_equal(steps, np.arange(1, 6))
+
+
+def test_exception_in_the_loop_keeps_what_was_written(tmp_path, monkeypatch):
+    """Periodic writes are on disk while the loop runs; the rest when the recorder goes."""
+    monkeypatch.delenv(ENV_VAR, raising=False)
+    env = RerunRecorder(_make(), tmp_path / "rec", flush_steps=4)
+    zero = np.zeros(env.action_space.shape, dtype=np.float32)
+    env.reset(seed=0)
+    with pytest.raises(RuntimeError, match="interrupted"):
+        for k in range(10):
+            env.step(zero)
+            if k == 9:
+                raise RuntimeError("interrupted")
+    path = tmp_path / "rec" / "episode-00000.rrd"
+    steps, _ = read_series(path, "/env/reward", timeline="env_step")
+    np.testing.assert_array_equal(steps, np.arange(1, 9))  # two writes of 4 steps
+    assert read_series(path, "/metrics/gap")[1].shape[0] == 80  # 10 physics steps each
+    del env
+    gc.collect()
+    steps, _ = read_series(path, "/env/reward", timeline="env_step")
+    np.testing.assert_array_equal(steps, np.arange(1, 11))
+
+
+SCRIPT = """
+import sys
+import numpy as np, gymnasium as gym
+import limenv
+from limenv.logging import RerunRecorder
+env = RerunRecorder(gym.make("LimBridge-v0", **{kw}), sys.argv[1])
+env.reset(seed=0)
+for k in range(10):
+    env.step(np.zeros(env.action_space.shape, dtype=np.float32))
+raise RuntimeError("interrupted")
+"""
+
+
+def test_uncaught_exception_leaves_complete_file(tmp_path):
+    """The exit handler writes the open episode after an uncaught exception."""
+    script = tmp_path / "run.py"
+    script.write_text(textwrap.dedent(SCRIPT.format(kw=repr(ENV_KW))))
+    env = {k: v for k, v in os.environ.items() if k != ENV_VAR}
+    proc = subprocess.run([sys.executable, str(script), str(tmp_path / "rec")],
+                          capture_output=True, text=True, env=env, timeout=300)
+    assert proc.returncode == 1 and "interrupted" in proc.stderr
+    path = tmp_path / "rec" / "episode-00000.rrd"
+    steps, _ = read_series(path, "/env/reward", timeline="env_step")
+    np.testing.assert_array_equal(steps, np.arange(1, 11))
+    assert read_series(path, "/metrics/gap")[1].shape[0] == 100
