@@ -4,7 +4,8 @@
 ``run(tasks)`` yields one row per task as each finishes (any order):
 
 - ``"process"`` (default): a ``concurrent.futures`` process pool on this machine, one
-  worker per core unless ``workers`` says otherwise;
+  worker per core unless ``workers`` says otherwise; workers are spawned, so a script
+  using it needs the ``if __name__ == "__main__":`` guard;
 - ``"serial"``: in this process, one passage after the other;
 - ``"dask"``: a ``dask.distributed.LocalCluster`` started in this process (one
   single-threaded worker process per core);
