@@ -255,6 +255,27 @@ def _irr_at(table, x0, dx, x, comp, v, out):
     out[2] = v * v * curv  # d2r/dt2 = v^2 d2r/dx2
 
 
+@njit(cache=True, inline="always")
+def _dot(x, y, start, stop):
+    """sum x[j] y[j] for j in [start, stop) with four independent partial sums: a fixed
+    summation order (reproducible bit for bit) that does not wait on one add chain."""
+    s0 = 0.0
+    s1 = 0.0
+    s2 = 0.0
+    s3 = 0.0
+    j = start
+    while j + 3 < stop:
+        s0 += x[j] * y[j]
+        s1 += x[j + 1] * y[j + 1]
+        s2 += x[j + 2] * y[j + 2]
+        s3 += x[j + 3] * y[j + 3]
+        j += 4
+    while j < stop:
+        s0 += x[j] * y[j]
+        j += 1
+    return (s0 + s1) + (s2 + s3)
+
+
 @njit(cache=True)
 def _lu_inplace(A, n):
     """LU factorisation without pivoting (the matrix is strongly diagonally dominant:
@@ -273,15 +294,9 @@ def _lu_inplace(A, n):
 @njit(cache=True)
 def _lu_solve(A, n, b):
     for i in range(n):
-        acc = b[i]
-        for j in range(i):
-            acc -= A[i, j] * b[j]
-        b[i] = acc
+        b[i] -= _dot(A[i], b, 0, i)
     for i in range(n - 1, -1, -1):
-        acc = b[i]
-        for j in range(i + 1, n):
-            acc -= A[i, j] * b[j]
-        b[i] = acc / A[i, i]
+        b[i] = (b[i] - _dot(A[i], b, i + 1, n)) / A[i, i]
 
 
 @njit(cache=True)
@@ -368,18 +383,11 @@ def _recover_car(m, b, ws, c, q1, u_out, w_out, full):
     v = m.speed[b]
     for k in range(ni):
         if ws.onb[b, c, k]:
-            g0 = 0.0
-            g1 = 0.0
-            for j in range(m.comp_start[m.iface_comp[k]], n):
-                g0 += ws.G[b, c, k, 0, j] * q1[j]
-                g1 += ws.G[b, c, k, 1, j] * q1[j]
-            ws.gq[b, c, k, 0] = g0
-            ws.gq[b, c, k, 1] = g1
+            j0 = m.comp_start[m.iface_comp[k]]
+            ws.gq[b, c, k, 0] = _dot(ws.G[b, c, k, 0], q1, j0, n)
+            ws.gq[b, c, k, 1] = _dot(ws.G[b, c, k, 1], q1, j0, n)
             if full:
-                g2 = 0.0
-                for j in range(m.comp_start[m.iface_comp[k]], n):
-                    g2 += ws.G[b, c, k, 2, j] * q1[j]
-                ws.gq[b, c, k, 2] = g2
+                ws.gq[b, c, k, 2] = _dot(ws.G[b, c, k, 2], q1, j0, n)
         else:
             ws.gq[b, c, k, 0] = 0.0
             ws.gq[b, c, k, 1] = 0.0
@@ -467,10 +475,9 @@ def _substep(m, st, ws, b, currents, act_cmd, row, lay):
             w1 = rr[1]
             w2 = rr[2]
             if ws.onb[b, c, k]:
-                for j in range(j0, n):
-                    g0 = ws.G[b, c, k, 0, j]
-                    w1 += g0 * hv[j]
-                    w2 += g0 * ha[j] + 2.0 * v * ws.G[b, c, k, 1, j] * hv[j]
+                w1 += _dot(ws.G[b, c, k, 0], hv, j0, n)
+                w2 += _dot(ws.G[b, c, k, 0], ha, j0, n) + 2.0 * v * _dot(ws.G[b, c, k, 1], hv,
+                                                                          j0, n)
             ws.wc[b, c, k, 0] = w0
             ws.wc[b, c, k, 1] = w1
             ws.wc[b, c, k, 2] = w2
@@ -481,19 +488,14 @@ def _substep(m, st, ws, b, currents, act_cmd, row, lay):
             hu_v[j] = -a1 * st.u[b, c, j] - st.ud[b, c, j]
             hu_a[j] = -a0 * st.u[b, c, j] - a2 * st.ud[b, c, j] - st.udd[b, c, j]
         for i in range(nf):
-            acc = 0.0
-            for j in range(nf):
-                acc -= m.M[b, i, j] * hu_a[j] + m.C[b, i, j] * hu_v[j]
+            acc = -_dot(m.M[b, i], hu_a, 0, nf) - _dot(m.C[b, i], hu_v, 0, nf)
             for k in range(ni):
                 acc -= m.K_uw[b, i, k] * ws.wc[b, c, k, 0] + m.C_uw[b, i, k] * ws.wc[b, c, k, 1]
             for a in range(na):
                 acc += m.B_act[b, i, a] * st.f_act[b, c, a]
             ws.base_u[b, c, i] = acc
         for i in range(nf):
-            acc = 0.0
-            for j in range(nf):
-                acc += m.Khat_inv[b, i, j] * ws.base_u[b, c, j]
-            ws.ubar0[b, c, i] = acc
+            ws.ubar0[b, c, i] = _dot(m.Khat_inv[b, i], ws.base_u[b, c], 0, nf)
         # interface force for q_{n+1} = 0 without LIM forces
         for k in range(ni):
             acc = m.f_static[b, k]
@@ -617,15 +619,11 @@ def _substep(m, st, ws, b, currents, act_cmd, row, lay):
     n_spans = m.midspan.shape[0]
     for s in range(n_spans):
         for d in range(2):
-            acc_d = 0.0
-            acc_a = 0.0
+            row[lay.deck_disp + 2 * s + d] = _dot(m.midspan[s, d], q, 0, n)
+            row[lay.deck_acc + 2 * s + d] = _dot(m.midspan[s, d], qdd, 0, n)
             acc_s = 0.0
             for j in range(n):
-                acc_d += m.midspan[s, d, j] * q[j]
-                acc_a += m.midspan[s, d, j] * qdd[j]
                 acc_s += m.midspan[s, d, j] * qs[j] / m.omega2[j]
-            row[lay.deck_disp + 2 * s + d] = acc_d
-            row[lay.deck_acc + 2 * s + d] = acc_a
             row[lay.deck_static + 2 * s + d] = acc_s
     n_obs = m.obs_rows.shape[0]
     fk = ws.fk[b]

@@ -1,0 +1,5 @@
+import sys
+
+from limenv.cli import main
+
+sys.exit(main())
