@@ -84,3 +84,27 @@ def test_batch_members_are_independent():
             single = Simulator(sc)
             single.reset(seed)
             np.testing.assert_array_equal(single.step(200).rows, out[i])
+
+
+def test_physical_failure_stops_with_a_clear_error_and_keeps_the_history():
+    """A rough track (FRA class 4) at 90 km/h closes a motor gap to the clearance: the
+    run stops with the status named and the steps so far kept (never garbage)."""
+    from limenv.sim import SimulationError
+
+    sim = Simulator(Scenario(speed_kmh=90.0, irregularity="fra4", n_cars=1, load="AW0"))
+    with pytest.raises(SimulationError, match="struck the reaction plate") as info:
+        sim.run(seed=3)
+    res = info.value.results
+    assert 0 < res.rows.shape[0] < sim.n_steps
+    assert np.isfinite(res.rows).all()
+    assert res["gap_min"][-1].min() <= sim.scenario.lim.min_clearance
+
+
+def test_bad_scenarios_name_the_parameter():
+    for kwargs, name in [({"speed_kmh": 0.0}, "speed_kmh"), ({"load": "AW1"}, "load"),
+                         ({"run_in": -1.0}, "run_in"), ({"dt": -1e-3}, "dt"),
+                         ({"n_cars": 0}, "n_cars"), ({"band": (5.0, 2.0)}, "band")]:
+        with pytest.raises(ValueError, match=name):
+            Scenario(**kwargs)
+    with pytest.raises(ValueError, match="irregularity"):
+        Scenario(irregularity="fra9")

@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 
 from limenv import validation as v
 from limenv.bridge import BridgeConfig
+from limenv.track import SPECTRUM_NAMES
 from limenv.vehicle import LOAD_CASES, VehicleConfig
 
 # Irregularity spectrum of the paper case (see README "Choice of the default spectrum").
@@ -44,8 +45,7 @@ class Scenario:
         v.in_range("speed_kmh", self.speed_kmh, 0.0, 400.0, lo_open=True)
         v.one_of("load", self.load, LOAD_CASES)
         v.integer("n_cars", self.n_cars, 1, 64)
-        if not isinstance(self.irregularity, str):
-            raise ValueError(f"irregularity must be a spectrum name, got {self.irregularity!r}")
+        v.one_of("irregularity", self.irregularity, SPECTRUM_NAMES)
         if len(self.band) != 2:
             raise ValueError(f"band must be (shortest, longest) wavelength in m, got {self.band!r}")
         v.positive("band[0]", self.band[0])
