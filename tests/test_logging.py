@@ -10,7 +10,7 @@ from rerun.chunk import RrdReader  # noqa: E402
 from scipy.spatial.transform import Rotation  # noqa: E402
 
 from limenv.logging import read_series, record_results, scene  # noqa: E402
-from limenv.logging.recording import scene_stride  # noqa: E402
+from limenv.logging.recording import DEFAULT_SIGNALS, scene_stride  # noqa: E402
 from limenv.sim import Simulator  # noqa: E402
 from limenv.sim.passage import scenario_from  # noqa: E402
 
@@ -66,18 +66,34 @@ def test_scene_entities_and_blueprint_exist(passage, recorded):
     assert [r.recording_id for r in reader.recordings()] == ["passage"]
     assert len(list(reader.blueprints())) == 1
     static = _entities(recorded, is_static=True)
-    for e in ("/world/bridge/girders", "/world/bridge/piers", "/world/track/approach",
-              "/world/train/car_1/body", "/world/train/car_2/rear_bogie/motor", "/docs"):
+    trains = ("/world/train/car_bodies", "/world/train/bogies", "/world/train/motors",
+              "/world/train/wheelsets")
+    for e in ("/world/bridge/girders", "/world/bridge/piers", "/world/track/approach", "/docs",
+              *trains):
         assert e in static
     moving = _entities(recorded, is_static=False)
-    for e in ("/world/bridge/deck", "/world/track/reaction_plate", "/world/train/car_1/body",
-              "/world/train/car_2/front_bogie", "/world/train/car_1/wheelsets"):
+    for e in ("/world/bridge/deck", "/world/track/reaction_plate", *trains):
         assert e in moving
     stride = scene_stride(passage.scenario.dt, 50.0)
     assert stride == 20
-    steps, quat = _column(recorded, "/world/train/car_2/body", "Transform3D:quaternion")
+    steps, quat = _column(recorded, "/world/train/car_bodies", "Boxes3D:quaternions")
     np.testing.assert_array_equal(steps, 1 + np.arange(0, passage.rows.shape[0], stride))
-    assert len(quat) == steps.size
+    assert len(quat) == steps.size and all(len(q) == passage.scenario.n_cars for q in quat)
+    _, wheelsets = _column(recorded, "/world/train/wheelsets", "Boxes3D:centers")
+    assert all(len(c) == 4 * passage.scenario.n_cars for c in wheelsets)
+
+
+def test_motors_hang_below_their_bogies(passage, recorded):
+    """Motor centre - bogie centre is the drawn offset turned by the bogie's rotation."""
+    lay = scene.layout_of(passage.batch, passage.scenario)
+    _, bogies = _column(recorded, "/world/train/bogies", "Boxes3D:centers")
+    _, quats = _column(recorded, "/world/train/bogies", "Boxes3D:quaternions")
+    _, motors = _column(recorded, "/world/train/motors", "Boxes3D:centers")
+    drop = lay.rail_z + scene.MOTOR_CLEARANCE + scene.MOTOR_HALF_HEIGHT - lay.bogie_z
+    for f in (0, len(bogies) // 2, len(bogies) - 1):
+        offset = Rotation.from_quat(np.asarray(quats[f])).apply([0.0, 0.0, drop])
+        np.testing.assert_allclose(np.asarray(motors[f]) - np.asarray(bogies[f]), offset,
+                                   atol=1e-5)
 
 
 def test_deck_is_drawn_magnified(passage, recorded):
@@ -120,9 +136,25 @@ def test_quaternions_compose_yaw_pitch_roll():
                                atol=1e-12)
 
 
+def test_default_signals(recorded):
+    metrics = {e for e in _entities(recorded, is_static=False) if e.startswith("/metrics")}
+    assert metrics == {f"/metrics/{n}" for n in DEFAULT_SIGNALS}
+
+
 def test_rrd_has_no_per_step_log_calls(recorded):
     """Each series entity arrives in few chunks (columns), not one per step."""
     chunks = RrdReader(str(recorded)).stream().filter(content="/metrics/gap",
                                                       is_static=False).to_chunks()
     assert 1 <= len(chunks) <= 4
     assert pa.types.is_duration(chunks[0].to_record_batch().column("sim_time").type)
+
+
+def test_signal_selection(passage, tmp_path):
+    path = record_results(passage, tmp_path / "all.rrd", signals="all", scene_rate=5.0)
+    _, vals = read_series(path, "/metrics/wheel_load")
+    np.testing.assert_array_equal(vals, passage["wheel_load"].reshape(vals.shape[0], -1))
+    path = record_results(passage, tmp_path / "two.rrd", signals=["gap", "dpp"], scene_rate=5.0)
+    metrics = {e for e in _entities(path, is_static=False) if e.startswith("/metrics")}
+    assert metrics == {"/metrics/gap", "/metrics/dpp"}
+    with pytest.raises(ValueError, match="nope"):
+        record_results(passage, tmp_path / "bad.rrd", signals=["gap", "nope"])

@@ -17,6 +17,7 @@ from rerun.chunk import RrdReader  # noqa: E402
 
 import limenv  # noqa: E402, F401  (registers LimBridge-v0)
 from limenv.logging import ENV_VAR, RerunRecorder, read_series  # noqa: E402
+from limenv.logging.recording import series_names  # noqa: E402
 
 pytestmark = pytest.mark.filterwarnings("ignore:RRD file has no footer")
 
@@ -68,11 +69,15 @@ def test_episode_round_trip_equals_info(tmp_path, reference, monkeypatch):
     path = tmp_path / "rec" / "episode-00000.rrd"
     assert env.recorder.paths == [path]
     infos = ref["info"][1:]
+    names = series_names(path, "/env/info")
+    steps, vals = read_series(path, "/env/info", timeline="env_step")
+    np.testing.assert_array_equal(steps, np.arange(len(infos) + 1))  # reset, then the steps
+    assert np.isnan(vals[0, names.index("gap_min")])
+    assert vals[0, names.index("x_front")] == ref["info"][0]["x_front"]
     for key in ("gap_min", "gap_max", "carbody_acc_max", "reward_carbody_acc", "costs/qp"):
-        t, vals = read_series(path, f"/env/info/{key}")
         sub = key.split("/")
         expected = [i[sub[0]][sub[1]] if len(sub) == 2 else i[key] for i in infos]
-        np.testing.assert_array_equal(vals[:, 0], expected)
+        np.testing.assert_array_equal(vals[1:, names.index(key)], expected)
     steps, reward = read_series(path, "/env/reward", timeline="env_step")
     np.testing.assert_array_equal(steps, np.arange(1, len(infos) + 1))
     np.testing.assert_array_equal(reward[:, 0], ref["reward"])
@@ -90,8 +95,8 @@ def test_episode_round_trip_equals_info(tmp_path, reference, monkeypatch):
     per_step = [g.max() for g in np.split(gap, ends[:-1])]
     np.testing.assert_array_equal(per_step, [i["gap_max"] for i in infos])
     entities = {c.entity_path for c in RrdReader(str(path)).stream().to_chunks()}
-    for e in ("/world/bridge/girders", "/world/train/car_1/body", "/world/train/car_1/wheelsets",
-              "/world/train/car_1/front_bogie/motor", "/world/track/reaction_plate"):
+    for e in ("/world/bridge/girders", "/world/train/car_bodies", "/world/train/wheelsets",
+              "/world/train/motors", "/world/track/reaction_plate"):
         assert e in entities
 
 

@@ -8,10 +8,12 @@ of the recorder from 0 and the file stem is the recording id.
 
 Per control step (timelines ``sim_time`` [s] and ``env_step``): ``/env/observation``,
 ``/env/action``, ``/env/reward``, ``/env/reward_terms`` (the ``info["reward_<k>"]``), and
-every numeric ``info`` entry as ``/env/info/<key>`` (nested dicts as ``<key>/<sub>``).
+every numeric ``info`` entry as a series of ``/env/info`` named by its key (nested dicts
+as ``<key>/<sub>``; the keys of the episode's first steps; NaN where a step lacks one,
+e.g. at reset).
 For ``LimBridge-v0`` (an unwrapped env with ``batch``, ``scenario`` and ``last_outputs``)
-also every physics step's signals under ``/metrics`` and the 3-D scene under ``/world``,
-as ``limenv.logging.record_results`` writes them.
+also every physics step's signals under ``/metrics`` (``signals`` as in
+``record_results``) and the 3-D scene under ``/world``, as ``record_results`` writes them.
 
 The data are buffered and sent as columns every ``flush_steps`` control steps and at the
 episode's end, ``close()``, an exception raised by ``step``/``reset`` and interpreter exit,
@@ -72,7 +74,8 @@ class EpisodeRecorder:
 
     def __init__(self, path_or_dir: str | Path = DEFAULT_DIR, *,
                  magnify: float = R.DEFAULT_MAGNIFY, scene_rate: float = R.DEFAULT_SCENE_RATE,
-                 flush_steps: int = DEFAULT_FLUSH_STEPS):
+                 flush_steps: int = DEFAULT_FLUSH_STEPS, signals=None):
+        self.signals = signals
         self.magnify = v.positive("magnify", magnify)
         self.scene_rate = v.positive("scene_rate", scene_rate)
         self.flush_steps = v.integer("flush_steps", flush_steps, 1)
@@ -117,6 +120,7 @@ class EpisodeRecorder:
         self._env_step = 0
         self._phys_step = 0
         self._named: set[str] = set()
+        self._info_keys: list[str] = []
         rec = self._rec
         text = "Control-rate data (observation, action, reward, info) under `/env`."
         if physics:
@@ -197,14 +201,13 @@ class EpisodeRecorder:
                               np.array([[steps[i][5].get(k, np.nan) for k in terms]
                                         for i in acted]),
                               [k[len("reward_"):] for k in terms], self._named)
-        keys = sorted({k for s in steps for k in s[5]})
-        for key in keys:
-            rows = [i for i, s in enumerate(steps) if key in s[5]]
-            idx_k = [rr.TimeColumn(R.TIMELINE, duration=t[rows]),
-                     rr.TimeColumn("env_step", sequence=np.array([steps[i][1] for i in rows]))]
-            R.send_series(rec, f"/env/info/{key}", idx_k,
-                          np.array([[steps[i][5][key]] for i in rows]), [key.split("/")[-1]],
-                          self._named)
+        if not self._info_keys:  # fixed by the episode's first write, so columns stay put
+            self._info_keys = sorted({k for s in steps for k in s[5]})
+        keys = self._info_keys
+        if keys:
+            # one entity, one series per key; a key missing from a step (reset) is NaN
+            vals = np.array([[s[5].get(k, np.nan) for k in keys] for s in steps], dtype=float)
+            R.send_series(rec, "/env/info", idx, vals, keys, self._named)
 
     def _send_physics(self) -> None:
         chunks, self._rows = self._rows, []
@@ -219,10 +222,8 @@ class EpisodeRecorder:
         t = res.time
         idx = R.time_columns(t, steps, "step")
         actuators = getattr(self._batch.car, "actuator_names", ())
-        for name in res.signals.names():
-            if name != "t":
-                R.send_signal(self._rec, "/metrics", name, res[name], idx, actuators,
-                              self._named)
+        for name in R.signal_names(res, self.signals):
+            R.send_signal(self._rec, "/metrics", name, res[name], idx, actuators, self._named)
         k = np.flatnonzero((steps - 1) % self._stride == 0)
         if k.size:
             R.send_scene(self._rec, self._layout, R.time_columns(t[k], steps[k], "step"),
@@ -247,10 +248,10 @@ class RerunRecorder(gym.Wrapper):
 
     def __init__(self, env: gym.Env, path_or_dir: str | Path = DEFAULT_DIR, *,
                  magnify: float = R.DEFAULT_MAGNIFY, scene_rate: float = R.DEFAULT_SCENE_RATE,
-                 flush_steps: int = DEFAULT_FLUSH_STEPS):
+                 flush_steps: int = DEFAULT_FLUSH_STEPS, signals=None):
         super().__init__(env)
         self.recorder = (EpisodeRecorder(path_or_dir, magnify=magnify, scene_rate=scene_rate,
-                                         flush_steps=flush_steps)
+                                         flush_steps=flush_steps, signals=signals)
                          if recording_enabled() else None)
 
     def reset(self, **kwargs):

@@ -10,8 +10,8 @@ per step. Entity paths (``i`` counts from 1):
 - ``/world/bridge/girders``, ``/world/bridge/piers``: undeformed geometry (static);
   ``/world/bridge/deck``: the girder top edges, deflected; ``/world/track/reaction_plate``
   on the bridge (deflected, with the rail irregularity) and ``/world/track/approach``;
-- ``/world/train/car_<i>/body``, ``.../front_bogie``, ``.../rear_bogie`` (each a box with a
-  pose), ``.../<bogie>/motor``, ``.../wheelsets``;
+- ``/world/train/car_bodies``, ``bogies``, ``motors``, ``wheelsets``: one box per body
+  (cars front to rear; per car front then rear bogie or motor, wheelsets front to rear);
 - ``/docs``: what is shown and the magnification factor.
 
 Displacements in the 3-D scene are drawn ``magnify`` times their size (the x positions
@@ -50,6 +50,21 @@ OBS_POINTS = ("vertical centre", "vertical front bogie", "vertical rear bogie",
 
 # Signals drawn in the time-series panes of the default blueprint, in that order.
 PLOTTED = ("gap", "carbody_acc", "qp_flange", "dpp", "deck_disp", "deck_acc", "actuator_force")
+# Signals recorded by default (``signals="all"``: every one of ``SIGNAL_DOC`` but time).
+DEFAULT_SIGNALS = ("x_front", *PLOTTED)
+
+
+def signal_names(results, signals) -> list[str]:
+    """The signals to record: ``DEFAULT_SIGNALS``, "all", or a sequence of names."""
+    available = [n for n in results.signals.names() if n != "t"]
+    if signals == "all":
+        return available
+    chosen = list(DEFAULT_SIGNALS if signals is None else signals)
+    unknown = sorted(set(chosen) - set(available))
+    if unknown:
+        raise ValueError(f"signals must be names of {', '.join(available)} or 'all'; "
+                         f"got unknown {', '.join(unknown)}")
+    return chosen
 
 
 def series_labels(name: str, shape: tuple[int, ...], actuator_names: Sequence[str]
@@ -143,24 +158,14 @@ def send_static_scene(rec: rr.RecordingStream, lay: scene.Layout) -> None:
             rr.LineStrips3D.from_fields(radii=0.1, colors=COLORS["plate"]), static=True)
     body_half = (0.5 * lay.car_length - scene.CAR_END_CLEARANCE, scene.CAR_BODY_HALF_WIDTH,
                  scene.CAR_BODY_HALF_HEIGHT)
-    motor_z = (lay.rail_z + scene.MOTOR_CLEARANCE + scene.MOTOR_HALF_HEIGHT) - lay.bogie_z
-    for car in range(lay.n_cars):
-        base = f"/world/train/car_{car + 1}"
-        rec.log(f"{base}/body", rr.Boxes3D(half_sizes=[body_half], colors=COLORS["body"],
-                                           fill_mode=rr.components.FillMode.Solid), static=True)
-        for bogie in ("front_bogie", "rear_bogie"):
-            rec.log(f"{base}/{bogie}", rr.Boxes3D(half_sizes=[scene.BOGIE_HALF_SIZE],
-                                                  colors=COLORS["bogie"],
-                                                  fill_mode=rr.components.FillMode.Solid),
-                    static=True)
-            rec.log(f"{base}/{bogie}/motor", rr.Boxes3D(
-                centers=[[0.0, 0.0, motor_z]],
-                half_sizes=[[*lay.motor_half_size, scene.MOTOR_HALF_HEIGHT]],
-                colors=COLORS["motor"], fill_mode=rr.components.FillMode.Solid), static=True)
-        rec.log(f"{base}/wheelsets", rr.Boxes3D(half_sizes=[scene.WHEELSET_HALF_SIZE] * 4,
-                                                colors=COLORS["wheelset"],
-                                                fill_mode=rr.components.FillMode.Solid),
-                static=True)
+    motor_half = (*lay.motor_half_size, scene.MOTOR_HALF_HEIGHT)
+    for name, color, half, count in (("car_bodies", "body", body_half, 1),
+                                     ("bogies", "bogie", scene.BOGIE_HALF_SIZE, 2),
+                                     ("motors", "motor", motor_half, 2),
+                                     ("wheelsets", "wheelset", scene.WHEELSET_HALF_SIZE, 4)):
+        rec.log(f"/world/train/{name}", rr.Boxes3D(
+            half_sizes=[half] * (count * lay.n_cars), colors=COLORS[color],
+            fill_mode=rr.components.FillMode.Solid), static=True)
 
 
 def track_polyline(lay: scene.Layout, x: np.ndarray, deck_disp: np.ndarray,
@@ -211,25 +216,29 @@ def send_scene(rec: rr.RecordingStream, lay: scene.Layout, indexes: list, x_fron
                      columns=_strips_column(np.stack(plate, axis=1)))
 
     poses = scene.train_poses(lay, x_front, gap, stroke, deck_disp)
-    for car in range(lay.n_cars):
-        base = f"/world/train/car_{car + 1}"
-        bodies = [("body", poses["car_x"][:, car], poses["car_body"][:, car], lay.car_body_z)]
-        for k, name in enumerate(("front_bogie", "rear_bogie")):
-            bodies.append((name, poses["bogie_x"][:, car, k], poses["bogie"][:, car, k],
-                           lay.bogie_z))
-        for name, x, pose, z0 in bodies:
-            translation = np.column_stack([x, lay.track_y + m * pose[:, 0], z0 + m * pose[:, 1]])
-            quat = scene.quaternions(m * pose[:, 2], m * pose[:, 3], m * pose[:, 4])
-            rec.send_columns(f"{base}/{name}", indexes=indexes,
-                             columns=rr.Transform3D.columns(translation=translation,
-                                                            quaternion=quat))
-        track = poses["axle_track"][:, car]  # (n_frames, 4, 3)
-        centres = np.stack([poses["axle_x"][:, car],
-                            lay.track_y + m * track[..., 0],
-                            lay.rail_z + scene.WHEEL_RADIUS + m * track[..., 2]], axis=-1)
-        rec.send_columns(f"{base}/wheelsets", indexes=indexes,
-                         columns=rr.Boxes3D.columns(centers=centres.reshape(-1, 3)).partition(
-                             np.full(n_frames, 4)))
+    car = poses["car_body"]
+    bogie = poses["bogie"].reshape(n_frames, -1, 5)
+    car_c = np.stack([poses["car_x"], lay.track_y + m * car[..., 0],
+                      lay.car_body_z + m * car[..., 1]], axis=-1)
+    bogie_c = np.stack([poses["bogie_x"].reshape(n_frames, -1), lay.track_y + m * bogie[..., 0],
+                        lay.bogie_z + m * bogie[..., 1]], axis=-1)
+    car_q = scene.quaternions(m * car[..., 2], m * car[..., 3], m * car[..., 4])
+    bogie_q = scene.quaternions(m * bogie[..., 2], m * bogie[..., 3], m * bogie[..., 4])
+    # each motor hangs below its bogie's centre and turns with it
+    motor_z = (lay.rail_z + scene.MOTOR_CLEARANCE + scene.MOTOR_HALF_HEIGHT) - lay.bogie_z
+    motor_c = bogie_c + motor_z * scene.body_z_axis(m * bogie[..., 2], m * bogie[..., 3],
+                                                    m * bogie[..., 4])
+    track = poses["axle_track"].reshape(n_frames, -1, 3)
+    axle_c = np.stack([poses["axle_x"].reshape(n_frames, -1), lay.track_y + m * track[..., 0],
+                       lay.rail_z + scene.WHEEL_RADIUS + m * track[..., 2]], axis=-1)
+    for name, centres, quats in (("car_bodies", car_c, car_q), ("bogies", bogie_c, bogie_q),
+                                 ("motors", motor_c, bogie_q), ("wheelsets", axle_c, None)):
+        k = centres.shape[1]
+        fields = {"centers": centres.reshape(-1, 3)}
+        if quats is not None:
+            fields["quaternions"] = quats.reshape(-1, 4)
+        rec.send_columns(f"/world/train/{name}", indexes=indexes,
+                         columns=rr.Boxes3D.columns(**fields).partition(np.full(n_frames, k)))
 
 
 def docs_text(magnify: float, scene_rate: float, extra: str = "") -> str:
@@ -247,6 +256,7 @@ def docs_text(magnify: float, scene_rate: float, extra: str = "") -> str:
         "",
     ]
     lines += [f"- `{k}`: {doc}" for k, doc in SIGNAL_DOC.items() if k != "t"]
+    lines += ["", f"Recorded by default: {', '.join(DEFAULT_SIGNALS)} (all with `signals='all'`)."]
     if extra:
         lines += ["", extra]
     return "\n".join(lines)
@@ -293,25 +303,38 @@ def read_series(path: str | Path, entity: str, timeline: str = TIMELINE
     return t, vals[order]
 
 
+def series_names(path: str | Path, entity: str) -> list[str]:
+    """The series names logged for a time-series entity."""
+    from rerun.chunk import RrdReader
+
+    for chunk in RrdReader(str(path)).stream().filter(content=entity, is_static=True).to_chunks():
+        batch = chunk.to_record_batch()
+        if "SeriesLines:names" in batch.schema.names:
+            return list(batch.column("SeriesLines:names").to_pylist()[0])
+    return []
+
+
 def scene_stride(dt: float, scene_rate: float) -> int:
     """Steps between two 3-D frames for the step ``dt`` [s]."""
     return max(1, int(round(1.0 / (scene_rate * dt))))
 
 
 def record_results(results, path: str | Path, *, magnify: float = DEFAULT_MAGNIFY,
-                   scene_rate: float = DEFAULT_SCENE_RATE, recording_id: str | None = None
-                   ) -> Path:
+                   scene_rate: float = DEFAULT_SCENE_RATE, recording_id: str | None = None,
+                   signals=None) -> Path:
     """Write a passive passage (``limenv.sim.Results``) to the rerun file ``path``.
 
-    Time series at every physics step; the 3-D scene at ``scene_rate`` Hz with
-    displacements drawn ``magnify`` times. Open it with ``rerun PATH``. Returns the path.
+    Time series at every physics step (``signals``: None for ``DEFAULT_SIGNALS``, "all",
+    or a sequence of ``SIGNAL_DOC`` names); the 3-D scene at ``scene_rate`` Hz with
+    displacements drawn ``magnify`` times. The recording id is the file stem unless
+    given. Open it with ``rerun PATH``. Returns the path.
     """
     v.positive("magnify", magnify)
     v.positive("scene_rate", scene_rate)
     path = Path(path)
     batch = results.batch
     rows = results.rows.shape[0]
-    names = [n for n in results.signals.names() if n != "t"]
+    names = signal_names(results, signals)
     rec = open_recording(path, recording_id or path.stem, blueprint(magnify))
     try:
         rec.log("/docs", rr.TextDocument(docs_text(magnify, scene_rate),

@@ -235,3 +235,10 @@ def quaternions(roll: np.ndarray, pitch: np.ndarray, yaw: np.ndarray) -> np.ndar
                      cr * sp * cy + sr * cp * sy,
                      cr * cp * sy - sr * sp * cy,
                      cr * cp * cy + sr * sp * sy], axis=-1)
+
+
+def body_z_axis(roll: np.ndarray, pitch: np.ndarray, yaw: np.ndarray) -> np.ndarray:
+    """Third column (..., 3) of R = Rz(yaw) Ry(pitch) Rx(roll): the body's up axis."""
+    cr, sr, cp, sp = np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch)
+    cy, sy = np.cos(yaw), np.sin(yaw)
+    return np.stack([cy * sp * cr + sy * sr, sy * sp * cr - cy * sr, cp * cr], axis=-1)
