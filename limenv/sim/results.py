@@ -8,6 +8,7 @@ from functools import cached_property
 import numpy as np
 
 from limenv import metrics
+from limenv.metrics.sperling import BAND_HZ as SPERLING_BAND_HZ
 
 
 def signal_layout(batch) -> dict[str, tuple[int, tuple[int, ...]]]:
@@ -35,6 +36,10 @@ def signal_layout(batch) -> dict[str, tuple[int, tuple[int, ...]]]:
         "lim_iters": (lay.lim_iters, ()),
     }
 
+
+# A record on the bridge shorter than one period of the Sperling band's lower edge
+# (0.5 Hz) has no spectral line there: the index is then reported as NaN.
+SPERLING_MIN_RECORD = 1.0 / SPERLING_BAND_HZ[0]  # [s]
 
 SIGNAL_DOC = {
     "t": "time [s]",
@@ -140,10 +145,13 @@ class Results:
         on = self.on_bridge()
         dt = self.scenario.dt
         cb = s["carbody_acc"][on]
-        sp_v = max(metrics.sperling_index(cb[:, c, 0], dt, direction="vertical")
-                   for c in range(cb.shape[1]))
-        sp_l = max(metrics.sperling_index(cb[:, c, 3], dt, direction="lateral")
-                   for c in range(cb.shape[1]))
+        if cb.shape[0] * dt >= SPERLING_MIN_RECORD:
+            sp_v = max(metrics.sperling_index(cb[:, c, 0], dt, direction="vertical")
+                       for c in range(cb.shape[1]))
+            sp_l = max(metrics.sperling_index(cb[:, c, 3], dt, direction="lateral")
+                       for c in range(cb.shape[1]))
+        else:  # too short a record for the 0.5 Hz band edge
+            sp_v = sp_l = float("nan")
         iso_v = max(metrics.iso2631_weighted_rms(cb[:, c, 0], dt, weighting="Wk")
                     for c in range(cb.shape[1]))
         iso_l = max(metrics.iso2631_weighted_rms(cb[:, c, 3], dt, weighting="Wd")
