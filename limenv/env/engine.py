@@ -148,12 +148,13 @@ class PassageBatch:
         """One control step of every passage: ``substeps`` physics steps, fewer for a
         passage whose end comes first (the others go on; the finished one is held)."""
         R = self.substeps
-        target = np.minimum(R, self.n_phys - self.taken)
-        target[target < 1] = R  # passages past their end (awaiting a reset) just run
-        levels = np.unique(target)
-        if levels.size == 1 and levels[0] == R:
+        remaining = self.n_phys - self.taken
+        if remaining.min() >= R:
             _, self.done[:] = self.sim.step(R, self.currents, self.forces, out=self.rows)
         else:
+            target = np.minimum(R, remaining)
+            target[target < 1] = R  # passages past their end (awaiting a reset) just run
+            levels = np.unique(target)
             done = np.zeros(self.size, dtype=np.int64)
             finished = np.zeros(self.size, dtype=bool)
             start = 0
@@ -170,7 +171,10 @@ class PassageBatch:
                 if finished.all():
                     break
             self.done[:] = done
-        self.last_row[:] = self.rows[np.arange(self.size), self.done - 1]
+        if self.done.min() == R:
+            self.last_row[:] = self.rows[:, R - 1]
+        else:
+            self.last_row[:] = self.rows[np.arange(self.size), self.done - 1]
         self.taken += self.done
         self.steps += 1
 
@@ -180,7 +184,8 @@ class PassageBatch:
 
     def evaluate(self, actions: np.ndarray) -> tuple[np.ndarray, dict, np.ndarray, np.ndarray]:
         """Reward (B,), info arrays, terminated (B,), truncated (B,) of the step just taken."""
-        ev = self.evaluator(self.rows, self.done, (actions * actions).mean(axis=1))
+        ev = self.evaluator(self.rows, self.done,
+                            (actions * actions).sum(axis=1) * (1.0 / actions.shape[1]))
         status = self.sim.state.status.copy()
         terminated = (status != STATUS_OK) | ev.pop("wheel_lift")
         left = -((self.taken - self.n_phys) // self.substeps)  # ceil of the steps left

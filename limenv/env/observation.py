@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from limenv.env._kernels import gather_observation
+
 OBS_BOUND = 10.0  # bound of every scaled observation entry [-]
 
 ACC_CARBODY = 1.0  # car-body acceleration scale [m/s^2]
@@ -118,7 +120,7 @@ class ObservationMap:
         add("speed", o["speed"], 1.0 / SPEED)
         add("front axle position / bridge length", lay.x_front, 1.0 / float(sim.bridge.length))
         self.labels = tuple(e[0] for e in entries)
-        self.index = np.array([e[1] for e in entries], dtype=np.intp)
+        self.index = np.array([e[1] for e in entries], dtype=np.int64)
         self.offset = np.array([e[2] for e in entries])
         self.scale = np.array([e[3] for e in entries])
 
@@ -137,6 +139,6 @@ class ObservationMap:
 
     def __call__(self, src: np.ndarray) -> np.ndarray:
         """(B, size) float32 observations from (B, source size) source vectors."""
-        x = (src[:, self.index] - self.offset) * self.scale
-        x = np.nan_to_num(x, nan=0.0, posinf=OBS_BOUND, neginf=-OBS_BOUND)
-        return np.clip(x, -OBS_BOUND, OBS_BOUND).astype(np.float32)
+        out = np.empty((src.shape[0], self.index.size), dtype=np.float32)
+        gather_observation(src, self.index, self.offset, self.scale, OBS_BOUND, out)
+        return out

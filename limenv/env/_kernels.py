@@ -1,0 +1,118 @@
+"""Compiled per-step reductions of the environment (one call per control step).
+
+They see only arrays and floats; ``limenv.env.reward`` and ``limenv.env.observation``
+are their Python callers and define the meaning of every column.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+# columns of the evaluation output
+FIELDS = ("carbody_acc", "gap", "qp", "qp_max", "dpp_max", "gap_min", "gap_max",
+          "deck_vertical_displacement", "deck_vertical_acceleration",
+          "deck_lateral_displacement", "deck_lateral_acceleration", "carbody_acc_max",
+          "cost_qp", "cost_dpp", "cost_gap", "cost", "wheel_lift")
+
+
+@njit(cache=True)
+def _capped_square(x, cap):
+    a = abs(x)
+    if not a < cap:  # NaN and inf count as the cap
+        a = cap
+    return a * a
+
+
+@njit(cache=True)
+def evaluate_steps(rows, done, cols, ref, cap, dpp_failure, out):
+    """Reward terms, signals and costs of each passage's control step.
+
+    rows (B, R, width) with ``done[b]`` valid leading rows; cols: int64 (start, stop) of
+    the car-body accelerations, centre gaps, footprint gaps, Q/P, dP/P, then the start and
+    count of the deck displacement and acceleration blocks (span-major, lateral/vertical);
+    ref: (1/acc_ref, z0, 1/gap_ref, 1/qp_limit, qp_limit, dpp_limit, gap_lo, gap_hi);
+    out (B, len(FIELDS)).
+    """
+    inv_acc, z0, inv_gap, inv_qp, qp_limit, dpp_limit, gap_lo, gap_hi = (
+        ref[0], ref[1], ref[2], ref[3], ref[4], ref[5], ref[6], ref[7])
+    a0, a1, g0, g1, m0, m1, q0, q1, d0, d1, deck_d, deck_a, n_spans = (
+        cols[0], cols[1], cols[2], cols[3], cols[4], cols[5], cols[6], cols[7], cols[8],
+        cols[9], cols[10], cols[11], cols[12])
+    for b in range(rows.shape[0]):
+        n = done[b]
+        t_acc = 0.0
+        t_gap = 0.0
+        t_qp = 0.0
+        qp_max = -np.inf
+        dpp_max = -np.inf
+        gap_min = np.inf
+        gap_max = -np.inf
+        dv = -np.inf
+        av = -np.inf
+        dl = -np.inf
+        al = -np.inf
+        acc_max = -np.inf
+        for k in range(n):
+            r = rows[b, k]
+            s = 0.0
+            for j in range(a0, a1):
+                s += _capped_square(r[j] * inv_acc, cap)
+                acc_max = max(acc_max, abs(r[j]))
+            t_acc += s / (a1 - a0)
+            s = 0.0
+            for j in range(g0, g1):
+                s += _capped_square((r[j] - z0) * inv_gap, cap)
+                gap_max = max(gap_max, r[j])
+            t_gap += s / (g1 - g0)
+            for j in range(m0, m1):
+                gap_min = min(gap_min, r[j])
+            worst = -np.inf
+            for j in range(q0, q1):
+                worst = max(worst, r[j])
+                if np.isnan(r[j]):
+                    worst = np.nan
+                    break
+            t_qp += _capped_square(worst * inv_qp, cap)
+            qp_max = max(qp_max, worst)
+            for j in range(d0, d1):
+                dpp_max = max(dpp_max, r[j])
+            for sp in range(n_spans):
+                dl = max(dl, abs(r[deck_d + 2 * sp]))
+                dv = max(dv, abs(r[deck_d + 2 * sp + 1]))
+                al = max(al, abs(r[deck_a + 2 * sp]))
+                av = max(av, abs(r[deck_a + 2 * sp + 1]))
+        o = out[b]
+        o[0] = t_acc / n
+        o[1] = t_gap / n
+        o[2] = t_qp / n
+        o[3] = qp_max
+        o[4] = dpp_max
+        o[5] = gap_min
+        o[6] = gap_max
+        o[7] = dv
+        o[8] = av
+        o[9] = dl
+        o[10] = al
+        o[11] = acc_max
+        # a NaN signal counts as a violation
+        o[12] = 0.0 if qp_max <= qp_limit else 1.0
+        o[13] = 0.0 if dpp_max <= dpp_limit else 1.0
+        o[14] = 0.0 if (gap_min >= gap_lo and gap_max <= gap_hi) else 1.0
+        o[15] = o[12] + o[13] + o[14]
+        o[16] = 0.0 if dpp_max < dpp_failure else 1.0
+
+
+@njit(cache=True)
+def gather_observation(src, index, offset, scale, bound, out):
+    """out[b, i] = clip((src[b, index[i]] - offset[i]) * scale[i], -bound, bound); NaN -> 0."""
+    for b in range(src.shape[0]):
+        for i in range(index.shape[0]):
+            x = (src[b, index[i]] - offset[i]) * scale[i]
+            if np.isnan(x):
+                x = 0.0
+            elif x > bound:
+                x = bound
+            elif x < -bound:
+                x = -bound
+            out[b, i] = x
