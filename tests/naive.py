@@ -15,16 +15,16 @@ from limenv.lim import lim_force
 
 def shapes_at(bridge_coef, elem_len, bridge_len, x):
     """(3 components, 3 derivatives, n) track-line shapes at x; zero off the bridge."""
-    n_elem, _, n, _ = bridge_coef.shape
+    n_elem, _, _, n = bridge_coef.shape  # (element, component, power, mode)
     out = np.zeros((3, 3, n))
     if not (0.0 <= x <= bridge_len):
         return out
     k = min(max(int(x / elem_len), 0), n_elem - 1)
     s = x - k * elem_len
     c = bridge_coef[k]
-    out[:, 0] = c[..., 0] + c[..., 1] * s + c[..., 2] * s**2 + c[..., 3] * s**3
-    out[:, 1] = c[..., 1] + 2 * c[..., 2] * s + 3 * c[..., 3] * s**2
-    out[:, 2] = 2 * c[..., 2] + 6 * c[..., 3] * s
+    out[:, 0] = c[:, 0] + c[:, 1] * s + c[:, 2] * s**2 + c[:, 3] * s**3
+    out[:, 1] = c[:, 1] + 2 * c[:, 2] * s + 3 * c[:, 3] * s**2
+    out[:, 2] = 2 * c[:, 2] + 6 * c[:, 3] * s
     return out
 
 

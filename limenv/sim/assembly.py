@@ -183,7 +183,8 @@ def build_kernel_model(
         diag_a=nm.a0 + nm.a1 * cdamp + omega**2,
         cdamp=cdamp,
         omega2=omega**2,
-        shape=np.ascontiguousarray(bridge.track_table.coef[:, :, keep, :]),
+        # coefficient index before the mode index: the step's loops run over modes
+        shape=np.ascontiguousarray(bridge.track_table.coef[:, :, keep, :].transpose(0, 1, 3, 2)),
         elem_len=float(bridge.track_table.element_length),
         bridge_len=float(bridge.length),
         midspan=np.ascontiguousarray(np.asarray(bridge.midspan_shapes)[:, :, keep]),

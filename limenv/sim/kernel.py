@@ -56,7 +56,7 @@ class KernelModel(NamedTuple):
     diag_a: np.ndarray  # (n,) a0 + a1*c_n + omega_n^2
     cdamp: np.ndarray  # (n,) 2 zeta_n omega_n [1/s]
     omega2: np.ndarray  # (n,) omega_n^2 [1/s^2]
-    shape: np.ndarray  # (n_elem, 3, n, 4) cubic coefficients of the track-line shapes
+    shape: np.ndarray  # (n_elem, 3, 4, n) cubic coefficients of the track-line shapes
     elem_len: float  # [m]
     bridge_len: float  # [m]
     midspan: np.ndarray  # (n_spans, 2, n) lateral, vertical girder shapes at midspans
@@ -209,12 +209,12 @@ def _shape_at(shape, elem_len, n_elem, x, comp, start, out):
         k = 0
     s = x - k * elem_len
     s2 = s * s
-    n = shape.shape[2]
+    n = shape.shape[3]
     for j in range(start, n):
-        c0 = shape[k, comp, j, 0]
-        c1 = shape[k, comp, j, 1]
-        c2 = shape[k, comp, j, 2]
-        c3 = shape[k, comp, j, 3]
+        c0 = shape[k, comp, 0, j]
+        c1 = shape[k, comp, 1, j]
+        c2 = shape[k, comp, 2, j]
+        c3 = shape[k, comp, 3, j]
         out[0, j] = c0 + c1 * s + c2 * s2 + c3 * s2 * s
         out[1, j] = c1 + 2.0 * c2 * s + 3.0 * c3 * s2
         out[2, j] = 2.0 * c2 + 6.0 * c3 * s
