@@ -3,7 +3,9 @@
 Paper fidelity by default (4 cars, 40 modes, 100 Hz control, whole passage, zero action),
 after compilation. Each figure is the median over ``--repeats`` episodes, the bare and the
 recorded episode run alternately so that machine load affects both alike; the recorded
-time includes reset, the buffering and writing the .rrd file at the episode's end. Also
+time includes reset, the buffering and writing the .rrd file at the episode's end. The
+medians of the paired overheads and of the time spent inside the recorder's methods are
+given too (robust on a loaded machine; rerun's own writer threads run besides). Also
 times ``record_results`` of a passive passage against the passage itself. Prints a table
 and writes logs/bench_logging.json.
 
@@ -43,6 +45,24 @@ def episode(env, seed: int = 0) -> tuple[float, int]:
             return time.perf_counter() - t0, n
 
 
+class Stopwatch:
+    """Accumulates the wall time spent in the wrapped methods of an object."""
+
+    def __init__(self, obj, names):
+        self.total = 0.0
+        for name in names:
+            setattr(obj, name, self._timed(getattr(obj, name)))
+
+    def _timed(self, fn):
+        def call(*args, **kwargs):
+            t0 = time.perf_counter()
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                self.total += time.perf_counter() - t0
+        return call
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5)
@@ -57,12 +77,16 @@ def main() -> int:
     recorded = RerunRecorder(gym.make(limenv.ENV_ID, max_episode_steps=None, **kw), tmp)
     episode(bare)  # compile and warm up both
     episode(recorded)
-    t_bare, t_rec = [], []
+    # on_step calls flush and finish itself, so time only the entry points
+    watch = Stopwatch(recorded.recorder, ("on_reset", "on_step", "finish"))
+    t_bare, t_rec, t_own = [], [], []
     steps = 0
     for r in range(args.repeats):
         t, steps = episode(bare, seed=r)
         t_bare.append(t)
+        before = watch.total
         t_rec.append(episode(recorded, seed=r)[0])
+        t_own.append(watch.total - before)
     recorded.close()
     sizes = [p.stat().st_size for p in recorded.recorder.paths]
 
@@ -81,12 +105,16 @@ def main() -> int:
 
     med = statistics.median
     overhead = 100.0 * (med(t_rec) - med(t_bare)) / med(t_bare)
+    paired = 100.0 * med([(r - b) / b for r, b in zip(t_rec, t_bare, strict=True)])
+    own = 100.0 * med([o / (r - o) for o, r in zip(t_own, t_rec, strict=True)])
     write_pct = 100.0 * med(t_write) / med(t_sim)
     report = {
         "n_cars": args.cars, "n_modes": args.modes, "repeats": args.repeats,
         "control_steps": steps, "physics_steps": res.rows.shape[0],
         "episode_s": med(t_bare), "episode_recorded_s": med(t_rec),
         "recorder_overhead_pct": overhead,
+        "recorder_overhead_paired_pct": paired,
+        "recorder_own_time_pct": own, "recorder_own_s_all": t_own,
         "episode_file_mb": sizes[-1] / 1e6,
         "passage_s": med(t_sim), "record_results_s": med(t_write),
         "record_results_pct_of_passage": write_pct, "passage_file_mb": passage_size / 1e6,
@@ -98,6 +126,8 @@ def main() -> int:
     print(f"{'episode, bare':32s} {med(t_bare):8.3f} s")
     print(f"{'episode, RerunRecorder':32s} {med(t_rec):8.3f} s  overhead {overhead:+.1f} %  "
           f"file {sizes[-1] / 1e6:.1f} MB")
+    print(f"{'  median of paired overheads':32s} {paired:+8.1f} %")
+    print(f"{'  time inside the recorder':32s} {own:8.1f} % of the rest of the episode")
     print(f"{'passive passage':32s} {med(t_sim):8.3f} s")
     print(f"{'record_results':32s} {med(t_write):8.3f} s  = {write_pct:.1f} % of the passage  "
           f"file {passage_size / 1e6:.1f} MB")

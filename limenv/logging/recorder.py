@@ -43,7 +43,7 @@ from limenv.sim.results import Results
 ENV_VAR = "LIMENV_RERUN"
 OFF_VALUES = ("0", "off", "false", "no")
 DEFAULT_DIR = "logs/rerun"
-DEFAULT_FLUSH_STEPS = 500  # control steps between two partial writes
+DEFAULT_FLUSH_STEPS = 1000  # control steps between two partial writes (10 s at 100 Hz)
 ENV_PANES = (("reward_terms", "/env/reward_terms"), ("action", "/env/action"))
 
 
