@@ -1,0 +1,246 @@
+"""Classical controllers of LimBridge-v0 behind the stable-baselines3 ``predict`` interface.
+
+Every controller is built from an environment (single, native vector or SB3 adapter) and
+reads the observation entries it needs by their labels (``observation_labels``), so it
+works for any number of cars and any control mode that has its actuators:
+
+>>> env = gym.make("LimBridge-v0", n_cars=1)                         # doctest: +SKIP
+>>> ctrl = Skyhook.for_env(env)                                        # doctest: +SKIP
+>>> obs, _ = env.reset(seed=0); state = None; start = True             # doctest: +SKIP
+>>> action, state = ctrl.predict(obs, state, start)                    # doctest: +SKIP
+
+``predict(observation, state=None, episode_start=None, deterministic=True)`` takes one
+observation ``(m,)`` or a batch ``(n, m)`` and returns the action(s) and the controller's
+filter state, which the caller passes back at the next step, as for SB3 recurrent
+policies (``evaluate_policy`` does this). ``episode_start`` (bool per row) clears the
+filter state of new episodes; ``state=None`` starts from rest.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from limenv.env.observation import ACC_CARBODY, GAP, RATE_CARBODY
+
+# Skyhook gains chosen by agents/tune.py (README "Skyhook gain search"); per actuator.
+SKYHOOK_VERTICAL_GAIN = 240.0e3  # c_sky vertical [N s/m]
+SKYHOOK_LATERAL_GAIN = 640.0e3  # c_sky lateral [N s/m]
+ESTIMATOR_CORNER_HZ = 0.2  # leaky-integrator corner: integrates above it, forgets drift [Hz]
+GAP_KP = 40.0  # gap controller: current-factor change per metre of gap deviation [1/m]
+GAP_KD = 2.0  # gap controller: current-factor change per m/s of gap rate [s/m]
+GAP_RATE_CORNER_HZ = 15.0  # low-pass corner of the gap-rate estimate [Hz]
+
+
+def _env_parts(env):
+    """(config, observation labels) of a gymnasium env, native vector env or SB3 adapter."""
+    base = getattr(env, "unwrapped", env)
+    base = getattr(base, "venv", base)  # SB3 adapter -> native vector env
+    while not hasattr(base, "observation_labels") and hasattr(base, "venv"):
+        base = base.venv  # SB3 VecEnv wrappers
+    if not hasattr(base, "observation_labels"):
+        raise ValueError("env must be a LimBridge-v0 environment (single, vector or SB3)")
+    return base.config, tuple(base.observation_labels)
+
+
+def _index(labels: tuple[str, ...], label: str) -> int:
+    try:
+        return labels.index(label)
+    except ValueError:
+        raise ValueError(f"the observation has no entry {label!r}") from None
+
+
+def _batch(observation) -> tuple[np.ndarray, bool]:
+    obs = np.asarray(observation, dtype=np.float64)
+    single = obs.ndim == 1
+    return (obs[None, :] if single else obs), single
+
+
+def _start_state(state, episode_start, n: int, width: int) -> np.ndarray:
+    """The filter state (n, width): zeros for ``None`` and for rows starting an episode."""
+    s = np.zeros((n, width)) if state is None else np.array(state, dtype=np.float64)
+    s = s.reshape(n, width)
+    if episode_start is not None:
+        s[np.asarray(episode_start, dtype=bool).reshape(n)] = 0.0
+    return s
+
+
+class Controller:
+    """Base of the classical controllers: the SB3 ``predict`` contract on batches."""
+
+    n_action: int
+    state_width: int = 0
+
+    def step(self, obs: np.ndarray, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(n, m) observations and (n, state_width) state -> actions (n, n_action), state."""
+        raise NotImplementedError
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        obs, single = _batch(observation)
+        s = _start_state(state, episode_start, obs.shape[0], self.state_width)
+        action, s = self.step(obs, s)
+        action = np.clip(action, -1.0, 1.0).astype(np.float32)
+        if single:
+            return action[0], s[0]
+        return action, s
+
+
+class Passive(Controller):
+    """Zero action: the passive train (the solver without control, bit for bit)."""
+
+    def __init__(self, n_action: int):
+        self.n_action = int(n_action)
+
+    @classmethod
+    def for_env(cls, env) -> Passive:
+        space = getattr(env, "single_action_space", env.action_space)
+        return cls(space.shape[0])
+
+    def step(self, obs, state):
+        return np.zeros((obs.shape[0], self.n_action)), state
+
+
+class VelocityEstimator:
+    """Car-body absolute velocities from the observed accelerations by leaky integration.
+
+    ``v_k = alpha v_(k-1) + dt a_k`` with ``alpha = exp(-2 pi f_c dt)``: an integrator
+    above the corner ``f_c`` (phase error atan(f_c / f), 11 deg at the 1 Hz body modes for
+    0.2 Hz) whose gain stays bounded below it, so offsets and drift do not accumulate.
+    Per car: vertical above the front, rear bogie; lateral (CG height) above the front,
+    rear bogie [m/s].
+    """
+
+    def __init__(self, labels: tuple[str, ...], n_cars: int, dt: float,
+                 corner_hz: float = ESTIMATOR_CORNER_HZ):
+        names = ("body vertical acc front", "body vertical acc rear",
+                 "body lateral acc front", "body lateral acc rear")
+        self.index = np.array([_index(labels, f"car {c} {n}") for c in range(n_cars)
+                               for n in names])
+        self.dt = float(dt)
+        self.alpha = math.exp(-2.0 * math.pi * corner_hz * dt)
+        self.width = self.index.size
+
+    def update(self, obs: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+        """New velocity estimates (n, width) [m/s] from observations (n, m)."""
+        acc = obs[:, self.index] * ACC_CARBODY
+        return self.alpha * velocity + self.dt * acc
+
+
+class Skyhook(Controller):
+    """Skyhook damping by the active secondary actuators.
+
+    Each actuator pushes against the absolute velocity of the car body at its attachment
+    point, ``F = -c_sky v`` (saturated at the force limit): vertical at ``y = +-b``
+    (``v_z + y roll_rate``), lateral ``h1`` below the car-body CG (``v_y + h1 roll_rate``:
+    a point at height h moves laterally by -h roll). ``v_z``, ``v_y`` above each bogie
+    come from ``VelocityEstimator``; the roll rate is observed directly. Motor actions
+    (``control="both"``) stay 0.
+    """
+
+    def __init__(self, labels: tuple[str, ...], n_cars: int, n_action: int, ctrl_dt: float,
+                 max_vertical_force: float, max_lateral_force: float,
+                 secondary_half_spacing: float, h1: float,
+                 c_vertical: float = SKYHOOK_VERTICAL_GAIN,
+                 c_lateral: float = SKYHOOK_LATERAL_GAIN,
+                 corner_hz: float = ESTIMATOR_CORNER_HZ):
+        self.estimator = VelocityEstimator(labels, n_cars, ctrl_dt, corner_hz)
+        self.roll = np.array([_index(labels, f"car {c} body roll rate") for c in range(n_cars)])
+        if n_action < 6 * n_cars:
+            raise ValueError("Skyhook needs the suspension actuators (control 'suspension' "
+                             "or 'both')")
+        self.n_cars = n_cars
+        self.n_action = n_action
+        self.state_width = self.estimator.width
+        self.b = float(secondary_half_spacing)
+        self.h1 = float(h1)
+        self.c_vertical = float(c_vertical)
+        self.c_lateral = float(c_lateral)
+        self.f_vertical = float(max_vertical_force)
+        self.f_lateral = float(max_lateral_force)
+
+    @classmethod
+    def for_env(cls, env, **gains) -> Skyhook:
+        cfg, labels = _env_parts(env)
+        if not cfg.controls_suspension:
+            raise ValueError(f"Skyhook needs control 'suspension' or 'both', got {cfg.control!r}")
+        n_action = 6 * cfg.n_cars + (2 * cfg.n_cars if cfg.controls_motors else 0)
+        return cls(labels, cfg.n_cars, n_action, cfg.ctrl_dt, cfg.max_vertical_force,
+                   cfg.max_lateral_force, cfg.vehicle.secondary_half_spacing, cfg.vehicle.h1,
+                   **gains)
+
+    def step(self, obs, state):
+        v = self.estimator.update(obs, state)
+        n = obs.shape[0]
+        action = np.zeros((n, self.n_action))
+        for c in range(self.n_cars):
+            roll_rate = obs[:, self.roll[c]] * RATE_CARBODY
+            for j in range(2):  # front, rear bogie
+                vz = v[:, 4 * c + j]
+                vy = v[:, 4 * c + 2 + j]
+                k = 6 * c + 3 * j
+                action[:, k] = -self.c_vertical * (vz + self.b * roll_rate) / self.f_vertical
+                action[:, k + 1] = -self.c_vertical * (vz - self.b * roll_rate) / self.f_vertical
+                action[:, k + 2] = -self.c_lateral * (vy + self.h1 * roll_rate) / self.f_lateral
+        return action, v
+
+
+class GapPD(Controller):
+    """Magnetic-gap regulation by the motor currents (``control="motor"`` or ``"both"``).
+
+    PD law on the gap deviation ``e = Z - Z0`` of each motor: the current factor
+    ``I/I0 = 1 + kp e + kd de/dt`` (a larger gap needs more attraction, which pulls the
+    bogie towards the plate), ``de/dt`` from the difference of successive observed gaps
+    through a first-order low-pass. State per motor: last deviation, filtered rate.
+    Suspension actions (``control="both"``) stay 0.
+    """
+
+    def __init__(self, labels: tuple[str, ...], n_cars: int, n_action: int, ctrl_dt: float,
+                 current_delta: float, kp: float = GAP_KP, kd: float = GAP_KD,
+                 rate_corner_hz: float = GAP_RATE_CORNER_HZ):
+        self.gap = np.array([_index(labels, f"car {c} motor {k} gap") for c in range(n_cars)
+                             for k in range(2)])
+        self.n_motor = self.gap.size
+        if n_action < self.n_motor:
+            raise ValueError("GapPD needs the motor currents (control 'motor' or 'both')")
+        self.n_action = n_action
+        self.first = n_action - self.n_motor  # motor actions come last
+        self.state_width = 2 * self.n_motor
+        self.dt = float(ctrl_dt)
+        self.beta = math.exp(-2.0 * math.pi * rate_corner_hz * ctrl_dt)
+        self.current_delta = float(current_delta)
+        self.kp = float(kp)
+        self.kd = float(kd)
+
+    @classmethod
+    def for_env(cls, env, **gains) -> GapPD:
+        cfg, labels = _env_parts(env)
+        if not cfg.controls_motors:
+            raise ValueError(f"GapPD needs control 'motor' or 'both', got {cfg.control!r}")
+        n_action = 2 * cfg.n_cars + (6 * cfg.n_cars if cfg.controls_suspension else 0)
+        return cls(labels, cfg.n_cars, n_action, cfg.ctrl_dt, cfg.current_delta, **gains)
+
+    def step(self, obs, state):
+        m = self.n_motor
+        e = obs[:, self.gap] * GAP
+        e_last, rate = state[:, :m], state[:, m:]
+        fresh = np.all(state == 0.0, axis=1)  # no previous gap: no rate yet
+        diff = np.where(fresh[:, None], 0.0, (e - e_last) / self.dt)
+        rate = self.beta * rate + (1.0 - self.beta) * diff
+        action = np.zeros((obs.shape[0], self.n_action))
+        action[:, self.first:] = (self.kp * e + self.kd * rate) / self.current_delta
+        return action, np.concatenate([e, rate], axis=1)
+
+
+CONTROLLERS = {"passive": Passive, "skyhook": Skyhook, "gap_pd": GapPD}
+
+
+def classical_for(env) -> dict[str, Controller]:
+    """The classical controllers that apply to the env's control mode, by name."""
+    cfg, _ = _env_parts(env)
+    out: dict[str, Controller] = {"passive": Passive.for_env(env)}
+    if cfg.controls_suspension:
+        out["skyhook"] = Skyhook.for_env(env)
+    if cfg.controls_motors:
+        out["gap_pd"] = GapPD.for_env(env)
+    return out

@@ -1,0 +1,255 @@
+"""Compare controllers on held-out passages: ``python -m agents.evaluate``.
+
+    python -m agents.evaluate                                   # paper train, classical
+    python -m agents.evaluate --model logs/ppo_suspension_s0_... # + a trained model
+
+Every controller (passive, the classical ones of the control mode, each ``--model`` run
+folder) runs one passage per (seed, speed, load case) through ``gym.make("LimBridge-v0")``
+with no step cut-off. The scenario is the models' training scenario (they only fit its
+observations; all models must share it) or ``--env-kwargs`` (default: the paper train).
+
+The table gives, per load case and controller: mean return; car-body vertical and lateral
+acceleration RMS (on the bridge, all car-body points; mean over passages) and maxima;
+Sperling indices (mean); Q/P and dP/P maxima; gap deviation (max, RMS); deck responses
+(maxima); actuator effort (RMS force, mean squared action); and the change against
+passive in %. Maxima are taken over the passages, as ``limenv paper`` does, so the passive
+row's maxima equal that command's for the same seeds and speeds. Writes
+``evaluation_passages.csv``, ``evaluation_table.csv`` and ``evaluation_table.txt`` in
+``--out``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+from agents.rollout import make_env, passage
+
+EVAL_SEEDS = (20000, 20001, 20002)  # held out: training, evaluation callback and tuning use others
+EVAL_SPEEDS = (50.0, 60.0, 70.0, 80.0, 90.0)  # [km/h]
+EVAL_LOADS = ("AW2", "AW0")
+SCENARIO_KEYS_SET_PER_PASSAGE = ("speed_kmh", "load")
+
+# (column, label, aggregation over passages)
+METRICS = (
+    ("return", "return (reward sum)", "mean"),
+    ("carbody_vertical_rms_cms2", "car-body vertical RMS [cm/s2]", "mean"),
+    ("carbody_lateral_rms_cms2", "car-body lateral RMS [cm/s2]", "mean"),
+    ("carbody_vertical_acceleration_cms2", "car-body vertical max [cm/s2]", "max"),
+    ("carbody_lateral_acceleration_cms2", "car-body lateral max [cm/s2]", "max"),
+    ("sperling_vertical", "Sperling vertical", "mean"),
+    ("sperling_lateral", "Sperling lateral", "mean"),
+    ("derailment_factor", "Q/P max", "max"),
+    ("offload_factor", "dP/P max", "max"),
+    ("gap_deviation_max_mm", "gap deviation max [mm]", "max"),
+    ("gap_deviation_rms_mm", "gap deviation RMS [mm]", "mean"),
+    ("deck_vertical_displacement_mm", "deck vertical displacement max [mm]", "max"),
+    ("deck_lateral_displacement_mm", "deck lateral displacement max [mm]", "max"),
+    ("deck_vertical_acceleration_cms2", "deck vertical acceleration max [cm/s2]", "max"),
+    ("deck_lateral_acceleration_cms2", "deck lateral acceleration max [cm/s2]", "max"),
+    ("actuator_force_rms_kN", "actuator force RMS [kN]", "mean"),
+    ("action_ms", "mean squared action", "mean"),
+)
+
+
+def build_controller(spec: tuple, env):
+    """A controller for ``env`` from its picklable spec: ("classical", name) or
+    ("model", run_dir, which)."""
+    from agents.controllers import CONTROLLERS
+
+    if spec[0] == "classical":
+        return CONTROLLERS[spec[1]].for_env(env)
+    from agents.policy import TrainedPolicy
+
+    return TrainedPolicy.load(spec[1], spec[2])
+
+
+def _task(task) -> list[dict]:
+    name, spec, env_kwargs, speed, load, seeds = task
+    import torch
+
+    torch.set_num_threads(1)
+    env = make_env(env_kwargs, speed, load)
+    ctrl = build_controller(spec, env)
+    rows = []
+    for seed in seeds:
+        row = passage(env, ctrl, seed)
+        row["controller"] = name
+        rows.append(row)
+    env.close()
+    return rows
+
+
+def run_passages(controllers: dict[str, tuple], env_kwargs: dict, seeds=EVAL_SEEDS,
+                 speeds=EVAL_SPEEDS, loads=EVAL_LOADS, workers: int = 2,
+                 progress: bool = True) -> list[dict]:
+    """Summary rows of every (controller, load, speed, seed) passage, in that order."""
+    tasks = [(name, spec, env_kwargs, v, lo, tuple(seeds)) for name, spec in controllers.items()
+             for lo in loads for v in speeds]
+    bar = None
+    if progress:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(tasks), desc="evaluation", unit="task")
+    rows: list[dict] = []
+    if workers == 1:
+        results = map(_task, tasks)
+        for r in results:
+            rows.extend(r)
+            if bar:
+                bar.update(1)
+    else:
+        with ProcessPoolExecutor(max_workers=min(workers, len(tasks))) as pool:
+            for r in pool.map(_task, tasks):
+                rows.extend(r)
+                if bar:
+                    bar.update(1)
+    if bar:
+        bar.close()
+    return rows
+
+
+def summarize(rows: list[dict]) -> list[dict]:
+    """One row per (load, controller): the METRICS aggregated over the passages, and each
+    one's change against passive of the same load in % (``<metric>_pct``)."""
+    out = []
+    loads = list(dict.fromkeys(r["load"] for r in rows))
+    names = list(dict.fromkeys(r["controller"] for r in rows))
+    for load in loads:
+        block = {}
+        for name in names:
+            sel = [r for r in rows if r["load"] == load and r["controller"] == name]
+            agg = {"load": load, "controller": name, "passages": len(sel)}
+            for key, _, how in METRICS:
+                values = [r[key] for r in sel]
+                agg[key] = float(max(values) if how == "max" else np.mean(values))
+            block[name] = agg
+        base = block.get("passive")
+        for name in names:
+            agg = block[name]
+            for key, _, _ in METRICS:
+                agg[f"{key}_pct"] = _pct(agg[key], base[key]) if base else float("nan")
+            out.append(agg)
+    return out
+
+
+def _pct(value: float, base: float) -> float:
+    """Change against ``base`` in % (NaN where passive is 0, e.g. actuator effort)."""
+    if abs(base) < 1e-12:
+        return float("nan")
+    return 100.0 * (value - base) / abs(base)
+
+
+def format_table(table: list[dict]) -> str:
+    """Metric rows x controller columns per load case: ``value (change %)``."""
+    lines = []
+    for load in dict.fromkeys(r["load"] for r in table):
+        block = [r for r in table if r["load"] == load]
+        title = f"load {load} ({block[0]['passages']} passages each)"
+        head = f"{title:40s}" + "".join(f"{r['controller'][:22]:>24s}" for r in block)
+        lines += [head, "-" * len(head)]
+        for key, label, _ in METRICS:
+            cells = ""
+            for r in block:
+                pct = r[f"{key}_pct"]
+                shown = r["controller"] != "passive" and np.isfinite(pct)
+                tail = f" ({pct:+.1f}%)" if shown else ""
+                cells += f"{_fmt(r[key]) + tail:>24s}"
+            lines.append(f"{label:40s}{cells}")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def _fmt(x: float) -> str:
+    return f"{x:.4g}" if abs(x) >= 1e-3 or x == 0 else f"{x:.2e}"
+
+
+def write(rows: list[dict], table: list[dict], out: Path) -> list[Path]:
+    out.mkdir(parents=True, exist_ok=True)
+    paths = [out / "evaluation_passages.csv", out / "evaluation_table.csv",
+             out / "evaluation_table.txt"]
+    for path, data in zip(paths[:2], (rows, table), strict=True):
+        with open(path, "w", newline="") as fh:
+            writer = csv.DictWriter(fh, fieldnames=list(data[0]))
+            writer.writeheader()
+            writer.writerows(data)
+    paths[2].write_text(format_table(table) + "\n")
+    return paths
+
+
+def scenario(models: list[str], env_kwargs: dict | None) -> dict:
+    """The evaluation scenario: the models' common training scenario, else the given
+    keyword arguments (speed and load are set per passage)."""
+    from agents.policy import read_config
+
+    kwargs = None
+    for run in models:
+        own = {k: v for k, v in read_config(run)["env_kwargs"].items()
+               if k not in SCENARIO_KEYS_SET_PER_PASSAGE}
+        if kwargs is not None and own != kwargs:
+            raise SystemExit(f"the models were trained in different scenarios: {kwargs} "
+                             f"and {own} ({run})")
+        kwargs = own
+    if kwargs is None:
+        kwargs = {}
+    if env_kwargs:
+        kwargs = {**kwargs, **env_kwargs}
+    return {k: tuple(v) if isinstance(v, list) else v for k, v in kwargs.items()
+            if k not in SCENARIO_KEYS_SET_PER_PASSAGE}
+
+
+def controller_specs(env_kwargs: dict, models: list[str], which: str,
+                     names: list[str] | None) -> dict[str, tuple]:
+    from limenv.env import EnvConfig
+
+    cfg = EnvConfig(**env_kwargs)
+    specs: dict[str, tuple] = {"passive": ("classical", "passive")}
+    if cfg.controls_suspension:
+        specs["skyhook"] = ("classical", "skyhook")
+    if cfg.controls_motors:
+        specs["gap_pd"] = ("classical", "gap_pd")
+    if names is not None:
+        specs = {k: v for k, v in specs.items() if k in names or k == "passive"}
+    for run in models:
+        specs[Path(run).name] = ("model", str(run), which)
+    return specs
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="python -m agents.evaluate",
+                                description=__doc__.splitlines()[0])
+    p.add_argument("--model", action="append", default=[], metavar="RUN_DIR",
+                   help="run folder of agents.train (repeat for several)")
+    p.add_argument("--which", choices=("best", "final"), default="best",
+                   help="best held-out checkpoint or final model of each run")
+    p.add_argument("--controllers", nargs="+", default=None,
+                   help="classical controllers to include (default all that apply)")
+    p.add_argument("--env-kwargs", type=json.loads, default=None,
+                   help="JSON keyword arguments of LimBridge-v0 (update the models' scenario)")
+    p.add_argument("--seeds", type=int, nargs="+", default=list(EVAL_SEEDS))
+    p.add_argument("--speeds", type=float, nargs="+", default=list(EVAL_SPEEDS))
+    p.add_argument("--loads", nargs="+", default=list(EVAL_LOADS))
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--out", type=Path, default=Path("logs") / "evaluation")
+    p.add_argument("--no-progress", action="store_true")
+    args = p.parse_args(argv)
+    env_kwargs = scenario(args.model, args.env_kwargs)
+    specs = controller_specs(env_kwargs, args.model, args.which, args.controllers)
+    rows = run_passages(specs, env_kwargs, args.seeds, args.speeds, args.loads, args.workers,
+                        progress=not args.no_progress)
+    table = summarize(rows)
+    print(f"scenario: {env_kwargs or 'paper train (defaults)'}; seeds {args.seeds}; "
+          f"speeds {args.speeds} km/h")
+    print(format_table(table))
+    for path in write(rows, table, args.out):
+        print(path)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

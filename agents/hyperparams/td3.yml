@@ -1,0 +1,19 @@
+# TD3 hyperparameters, keyed by environment id, then control mode.
+LimBridge-v0:
+  suspension:
+    n_timesteps: !!float 3e5
+    policy: MlpPolicy
+    n_envs: 8
+    normalize: {norm_obs: true, norm_reward: true}
+    velocity_estimate: true
+    env_kwargs: {n_cars: 1, n_modes: 8, speed_kmh: [50.0, 90.0], load: [AW0, AW2]}
+    learning_rate: !!float 1e-3
+    buffer_size: 300000
+    learning_starts: 5000
+    batch_size: 256
+    gamma: 0.98
+    train_freq: 1
+    gradient_steps: 2
+    noise_type: normal
+    noise_std: 0.1
+    policy_kwargs: {net_arch: [128, 128]}

@@ -1,0 +1,132 @@
+"""Trained policies: the observation pipeline of training and a run folder's model behind
+the same ``predict`` as the classical controllers.
+
+Training stacks, on ``limenv.env.sb3.LimBridgeSB3VecEnv``: ``VelocityObservation``
+(optional: appends the car-body velocity estimates the skyhook uses, since the sensor
+observation has accelerations but no heave or sway velocity), ``VecMonitor``,
+``VecNormalize``. ``TrainedPolicy`` repeats the first and the last on single
+observations, with the normalisation statistics frozen, so any loop that drives a
+classical controller drives a trained one.
+"""
+
+from __future__ import annotations
+
+import json
+import pickle
+from pathlib import Path
+
+import numpy as np
+from stable_baselines3 import PPO, SAC, TD3
+from stable_baselines3.common.vec_env import VecEnvWrapper
+from stable_baselines3.common.vec_env.base_vec_env import VecEnvObs, VecEnvStepReturn
+
+from agents.controllers import VelocityEstimator, _batch, _env_parts, _start_state
+from limenv.env.observation import OBS_BOUND
+
+ALGOS = {"ppo": PPO, "sac": SAC, "td3": TD3}
+VELOCITY_SCALE = 0.01  # scale of the appended velocity estimates [m/s]
+
+
+def velocity_features(velocity: np.ndarray) -> np.ndarray:
+    """Velocity estimates [m/s] -> observation entries, bounded like the others."""
+    return np.clip(velocity / VELOCITY_SCALE, -OBS_BOUND, OBS_BOUND)
+
+
+class VelocityObservation(VecEnvWrapper):
+    """Appends ``VelocityEstimator``'s car-body velocities (scale 0.01 m/s) to the
+    observation; the estimate restarts from rest with every episode."""
+
+    def __init__(self, venv):
+        from gymnasium import spaces
+
+        cfg, labels = _env_parts(venv)
+        self.estimator = VelocityEstimator(labels, cfg.n_cars, cfg.ctrl_dt)
+        low = np.concatenate([venv.observation_space.low,
+                              np.full(self.estimator.width, -OBS_BOUND)])
+        space = spaces.Box(low.astype(np.float32), -low.astype(np.float32), dtype=np.float32)
+        super().__init__(venv, observation_space=space)
+        self.velocity = np.zeros((venv.num_envs, self.estimator.width))
+
+    def _augment(self, obs: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+        return np.concatenate([obs, velocity_features(velocity)], axis=-1).astype(np.float32)
+
+    def reset(self) -> VecEnvObs:
+        obs = self.venv.reset()
+        self.velocity = self.estimator.update(obs.astype(np.float64), 0.0 * self.velocity)
+        return self._augment(obs, self.velocity)
+
+    def step_wait(self) -> VecEnvStepReturn:
+        obs, reward, done, infos = self.venv.step_wait()
+        for i in np.flatnonzero(done):
+            last = infos[i]["terminal_observation"]
+            v_last = self.estimator.update(np.asarray(last, dtype=np.float64)[None],
+                                           self.velocity[i:i + 1])
+            infos[i]["terminal_observation"] = self._augment(last, v_last[0])
+        self.velocity[done] = 0.0
+        self.velocity = self.estimator.update(obs.astype(np.float64), self.velocity)
+        return self._augment(obs, self.velocity), reward, done, infos
+
+
+def read_config(run_dir: str | Path) -> dict:
+    with open(Path(run_dir) / "config.json") as fh:
+        return json.load(fh)
+
+
+class TrainedPolicy:
+    """The model of a run folder with its observation pipeline.
+
+    ``TrainedPolicy.load(run_dir, which="best")`` loads ``best_model.zip`` (the best
+    held-out evaluation) or ``which="final"`` ``model.zip``, and the matching
+    normalisation statistics. ``env_kwargs`` are the environment's keyword arguments of
+    the run (the policy only fits observations of that scenario).
+    """
+
+    def __init__(self, model, config: dict, obs_rms=None, clip_obs: float = 10.0,
+                 epsilon: float = 1e-8, name: str = "trained"):
+        self.model = model
+        self.config = config
+        self.env_kwargs = dict(config["env_kwargs"])
+        self.obs_rms = obs_rms
+        self.clip_obs = clip_obs
+        self.epsilon = epsilon
+        self.name = name
+        self.estimator = None
+        self.state_width = 0
+        if config.get("velocity_estimate"):
+            obs = config["observation"]
+            self.estimator = VelocityEstimator(tuple(obs["labels"]), obs["n_cars"],
+                                               obs["ctrl_dt"])
+            self.state_width = self.estimator.width
+
+    @classmethod
+    def load(cls, run_dir: str | Path, which: str = "best") -> TrainedPolicy:
+        run = Path(run_dir)
+        config = read_config(run)
+        prefix = {"best": "best_", "final": ""}[which]
+        model_path = run / f"{prefix}model.zip"
+        if not model_path.exists():
+            model_path = run / "model.zip"
+            prefix = ""
+        model = ALGOS[config["algo"]].load(model_path, device="cpu")
+        norm_path = run / f"{prefix}vecnormalize.pkl"
+        obs_rms, clip, eps = None, 10.0, 1e-8
+        if norm_path.exists():
+            with open(norm_path, "rb") as fh:
+                vn = pickle.load(fh)
+            if vn.norm_obs:
+                obs_rms, clip, eps = vn.obs_rms, vn.clip_obs, vn.epsilon
+        return cls(model, config, obs_rms, clip, eps, name=run.name)
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True):
+        obs, single = _batch(observation)
+        s = _start_state(state, episode_start, obs.shape[0], self.state_width)
+        if self.estimator is not None:
+            s = self.estimator.update(obs, s)
+            # float32 like VelocityObservation's output
+            obs = np.concatenate([obs, velocity_features(s)], axis=1).astype(np.float32)
+        if self.obs_rms is not None:
+            obs = np.clip((obs - self.obs_rms.mean) / np.sqrt(self.obs_rms.var + self.epsilon),
+                          -self.clip_obs, self.clip_obs)  # VecNormalize.normalize_obs
+        action, _ = self.model.predict(obs.astype(np.float32), deterministic=deterministic)
+        action = np.clip(action, -1.0, 1.0).astype(np.float32)
+        return (action[0], s[0]) if single else (action, s)

@@ -1,0 +1,60 @@
+"""One controlled passage through ``gym.make("LimBridge-v0")`` and its summary row."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+import limenv  # noqa: F401  (registers LimBridge-v0)
+from limenv.env import TERMS
+from limenv.sim.passage import summary_row
+
+
+def make_env(env_kwargs: dict, speed_kmh: float, load: str) -> gym.Env:
+    """A single environment of one speed and load case, with no step cut-off (as
+    ``limenv.paper.env_passage`` builds it)."""
+    kwargs = {**env_kwargs, "speed_kmh": speed_kmh, "load": load}
+    return gym.make("LimBridge-v0", max_episode_steps=None, **kwargs)
+
+
+def passage(env: gym.Env, controller, seed: int) -> dict[str, Any]:
+    """Run one episode from ``reset(seed=seed)`` with ``controller.predict`` and return the
+    paper summary row (``limenv.sim.passage.summary_row``) extended by the episode's
+    reward, its terms, RMS accelerations, gap deviation and actuator effort."""
+    obs, _ = env.reset(seed=seed)
+    state, start = None, True
+    rows, ret, terms, sq_action, steps = [], 0.0, dict.fromkeys(TERMS, 0.0), 0.0, 0
+    done = False
+    while not done:
+        action, state = controller.predict(obs, state, start, deterministic=True)
+        start = False
+        obs, reward, terminated, truncated, info = env.step(action)
+        rows.append(env.unwrapped.last_outputs)
+        ret += reward
+        for k in TERMS:
+            terms[k] += info[f"reward_{k}"]
+        sq_action += float(np.mean(np.square(np.clip(action, -1.0, 1.0))))
+        steps += 1
+        done = terminated or truncated
+    results = env.unwrapped.results(np.concatenate(rows))
+    row = summary_row(results, seed)
+    on = results.on_bridge()
+    cb = results["carbody_acc"][on]  # (steps, car, centre/front/rear vertical, then lateral)
+    z0 = env.unwrapped.config.vehicle.lim.design_gap
+    gap_dev = results["gap"] - z0
+    force = results["actuator_force"]
+    row.update({
+        "return": ret,
+        **{f"term_{k}": v for k, v in terms.items()},
+        "steps": steps,
+        "terminated": bool(terminated),
+        "carbody_vertical_rms_cms2": 1e2 * float(np.sqrt(np.mean(cb[..., :3] ** 2))),
+        "carbody_lateral_rms_cms2": 1e2 * float(np.sqrt(np.mean(cb[..., 3:] ** 2))),
+        "gap_deviation_max_mm": 1e3 * float(np.abs(gap_dev).max()),
+        "gap_deviation_rms_mm": 1e3 * float(np.sqrt(np.mean(gap_dev**2))),
+        "actuator_force_rms_kN": 1e-3 * float(np.sqrt(np.mean(force**2))) if force.size else 0.0,
+        "action_ms": sq_action / steps,
+    })
+    return row

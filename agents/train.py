@@ -1,0 +1,385 @@
+"""Train a stable-baselines3 agent on LimBridge-v0.
+
+    python -m agents.train --algo ppo --control suspension
+    python -m agents.train --algo sac --control suspension --total-timesteps 200000
+    python -m agents.train --resume logs/ppo_suspension_s0_20250101-120000
+
+Hyperparameters come from ``agents/hyperparams/<algo>.yml`` under ``LimBridge-v0`` and the
+control mode; ``--env-kwargs`` (JSON) updates the scenario there. Training runs on the
+native vector environment (``limenv.env.sb3.LimBridgeSB3VecEnv``); every ``--eval-freq``
+environment steps the deterministic policy runs one passage on each held-out irregularity
+seed ``eval_seed + i`` (training draws its irregularities from the streams of the seeds
+``seed + i``), next to passive and skyhook on the same passages.
+
+Run folder ``logs/<algo>_<control>_s<seed>_<time>/``: ``config.json`` (resolved
+hyperparameters, scenario, observation layout), ``args.json``, ``command.txt`` (one line
+per start or resume), ``model.zip`` + ``vecnormalize.pkl`` (latest, for resuming),
+``best_model.zip`` + ``best_vecnormalize.pkl`` (best held-out return),
+``replay_buffer.pkl`` (off-policy algorithms), ``learning_curve.csv`` and ``.png``.
+
+Threads: the environment steps in the main process between the learner's updates, so the
+two never compete; torch gets ``--num-threads`` (1: on two cores a second torch thread
+gains nothing for these small networks and the other core stays free).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import dataclasses
+import json
+import shlex
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import torch
+import yaml
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.noise import NormalActionNoise
+from stable_baselines3.common.utils import set_random_seed
+from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
+from agents.controllers import Passive, Skyhook, _env_parts
+from agents.policy import ALGOS, VelocityObservation, read_config
+from limenv.env import CONTROL_MODES
+from limenv.env.sb3 import LimBridgeSB3VecEnv
+
+ENV_ID = "LimBridge-v0"
+HYPERPARAMS = Path(__file__).parent / "hyperparams"
+CURVE_FIELDS = ("timesteps", "wall_s", "eval_return_mean", "eval_return_std",
+                "eval_carbody_acc_mean", "train_return_mean", "passive_return_mean",
+                "skyhook_return_mean")
+# keys of a YAML entry that are not keyword arguments of the algorithm
+META_KEYS = ("n_timesteps", "policy", "n_envs", "normalize", "velocity_estimate", "env_kwargs",
+             "noise_type", "noise_std")
+ACTIVATIONS = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU, "elu": torch.nn.ELU}
+
+
+@dataclass
+class Args:
+    algo: str = "ppo"  # ppo, sac or td3
+    control: str = "suspension"  # suspension, motor or both
+    total_timesteps: int | None = None  # None: n_timesteps of the YAML entry
+    seed: int = 0  # training seed (networks and the irregularity streams)
+    n_envs: int | None = None  # None: n_envs of the YAML entry
+    env_kwargs: dict = field(default_factory=dict)  # JSON, updates the YAML env_kwargs
+    hyperparams: str | None = None  # YAML file; None: agents/hyperparams/<algo>.yml
+    eval_freq: int = 50_000  # environment steps between held-out evaluations
+    n_eval_episodes: int = 8  # held-out passages per evaluation (one per seed)
+    eval_seed: int = 10_000  # first held-out irregularity seed
+    log_dir: str = "logs"  # parent of the run folder
+    run_name: str | None = None  # None: <algo>_<control>_s<seed>_<time>
+    resume: str | None = None  # run folder to continue (its config; other args ignored)
+    num_threads: int = 1  # torch threads
+    progress_bar: bool = True
+    verbose: int = 0
+
+
+def parse_args(argv=None) -> Args:
+    p = argparse.ArgumentParser(prog="python -m agents.train",
+                                description=__doc__.splitlines()[0])
+    for f in dataclasses.fields(Args):
+        flag = "--" + f.name.replace("_", "-")
+        default = f.default_factory() if f.default_factory is not dataclasses.MISSING else f.default
+        if f.type == "bool":
+            p.add_argument(flag, action=argparse.BooleanOptionalAction, default=default)
+        elif f.name == "env_kwargs":
+            p.add_argument(flag, type=json.loads, default=default,
+                           help='JSON, e.g. \'{"n_cars": 2}\'')
+        else:
+            kind = {"int": int, "int | None": int, "str": str, "str | None": str}[f.type]
+            p.add_argument(flag, type=kind, default=default)
+    args = Args(**vars(p.parse_args(argv)))
+    if args.algo not in ALGOS:
+        p.error(f"--algo must be one of {', '.join(ALGOS)}, got {args.algo!r}")
+    if args.control not in CONTROL_MODES:
+        p.error(f"--control must be one of {', '.join(CONTROL_MODES)}, got {args.control!r}")
+    return args
+
+
+def load_hyperparams(args: Args) -> dict:
+    """The YAML entry of (env id, control mode), with the command line's overrides."""
+    path = Path(args.hyperparams) if args.hyperparams else HYPERPARAMS / f"{args.algo}.yml"
+    with open(path) as fh:
+        table = yaml.safe_load(fh)
+    try:
+        hp = dict(table[ENV_ID][args.control])
+    except KeyError:
+        raise SystemExit(f"{path} has no entry {ENV_ID} / {args.control}") from None
+    hp["env_kwargs"] = {**hp.get("env_kwargs", {}), **args.env_kwargs, "control": args.control}
+    if args.n_envs is not None:
+        hp["n_envs"] = args.n_envs
+    if args.total_timesteps is not None:
+        hp["n_timesteps"] = args.total_timesteps
+    return hp
+
+
+def env_kwargs_of(hp: dict) -> dict:
+    """Scenario keyword arguments (YAML lists -> tuples, which EnvConfig takes)."""
+    return {k: tuple(v) if isinstance(v, list) else v for k, v in hp["env_kwargs"].items()}
+
+
+def make_venv(hp: dict, n_envs: int, velocity: bool):
+    venv = LimBridgeSB3VecEnv(num_envs=n_envs, parallel=False, **env_kwargs_of(hp))
+    return VelocityObservation(venv) if velocity else venv
+
+
+def linear_schedule(start: float):
+    def schedule(progress_remaining: float) -> float:
+        return progress_remaining * start
+    return schedule
+
+
+def algo_kwargs(hp: dict, n_action: int) -> dict:
+    kw = {k: v for k, v in hp.items() if k not in META_KEYS}
+    lr = kw.get("learning_rate")
+    if isinstance(lr, str) and lr.startswith("lin_"):
+        kw["learning_rate"] = linear_schedule(float(lr[4:]))
+    pk = dict(kw.get("policy_kwargs", {}))
+    if "activation_fn" in pk:
+        pk["activation_fn"] = ACTIVATIONS[pk["activation_fn"]]
+    kw["policy_kwargs"] = pk
+    if hp.get("noise_type") == "normal":
+        kw["action_noise"] = NormalActionNoise(np.zeros(n_action),
+                                               hp["noise_std"] * np.ones(n_action))
+    return kw
+
+
+def run_heldout(venv, policy, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """Return and car-body term sum of the first episode of each sub-environment after
+    ``seed(seed)``; ``policy.predict`` with state and episode starts (SB3 or classical)."""
+    n = venv.num_envs
+    venv.seed(seed)
+    obs = venv.reset()
+    ret, comfort = np.zeros(n), np.zeros(n)
+    live = np.ones(n, dtype=bool)
+    state, starts = None, np.ones(n, dtype=bool)
+    while live.any():
+        action, state = policy.predict(obs, state=state, episode_start=starts,
+                                       deterministic=True)
+        obs, reward, done, infos = venv.step(action)
+        ret[live] += reward[live]
+        comfort[live] += np.array([infos[i]["reward_carbody_acc"] for i in range(n)])[live]
+        live &= ~done
+        starts = done
+    return ret, comfort
+
+
+class HeldOutEval(BaseCallback):
+    """Evaluates on the held-out seeds, keeps the best model, checkpoints the latest,
+    appends the learning curve."""
+
+    def __init__(self, run: Path, hp: dict, args: Args, references: dict[str, float],
+                 t0: float):
+        super().__init__()
+        self.run = run
+        self.args = args
+        self.references = references
+        self.eval_env = make_venv(hp, args.n_eval_episodes, hp.get("velocity_estimate", False))
+        if _norm_flags(hp)["norm_obs"]:
+            self.eval_env = VecNormalize(self.eval_env, training=False, norm_obs=True,
+                                         norm_reward=False)
+        self.best = -np.inf
+        self.next_eval = 0
+        self.t0 = t0
+        rows = _read_curve(run)
+        if rows:
+            self.best = max(float(r["eval_return_mean"]) for r in rows)
+
+    def _on_training_start(self) -> None:
+        self.next_eval = self.num_timesteps + self.args.eval_freq
+
+    def _on_step(self) -> bool:
+        if self.num_timesteps >= self.next_eval:
+            self.next_eval += self.args.eval_freq
+            self.evaluate()
+        return True
+
+    def evaluate(self) -> None:
+        train_env = self.model.get_env()
+        if isinstance(self.eval_env, VecNormalize):
+            self.eval_env.obs_rms = train_env.obs_rms
+        ret, comfort = run_heldout(self.eval_env, self.model, self.args.eval_seed)
+        buf = [e["r"] for e in self.model.ep_info_buffer]
+        row = {"timesteps": self.num_timesteps, "wall_s": round(time.time() - self.t0, 1),
+               "eval_return_mean": float(ret.mean()), "eval_return_std": float(ret.std()),
+               "eval_carbody_acc_mean": float(comfort.mean()),
+               "train_return_mean": float(np.mean(buf)) if buf else float("nan"),
+               "passive_return_mean": self.references["passive"],
+               "skyhook_return_mean": self.references.get("skyhook", float("nan"))}
+        _append_curve(self.run, row)
+        save_checkpoint(self.model, self.run, "")
+        if row["eval_return_mean"] > self.best:
+            self.best = row["eval_return_mean"]
+            save_checkpoint(self.model, self.run, "best_")
+        if self.args.verbose or not self.args.progress_bar:
+            print(f"[{self.num_timesteps}] held-out return {row['eval_return_mean']:.4f} "
+                  f"(passive {row['passive_return_mean']:.4f}, "
+                  f"skyhook {row['skyhook_return_mean']:.4f})", flush=True)
+
+
+def _norm_flags(hp: dict) -> dict:
+    """VecNormalize flags of the YAML ``normalize`` entry (true: observations and rewards)."""
+    norm = hp.get("normalize") or {}
+    if norm is True:
+        norm = {"norm_obs": True, "norm_reward": True}
+    return {"norm_obs": bool(norm.get("norm_obs", False)),
+            "norm_reward": bool(norm.get("norm_reward", False))}
+
+
+def _read_curve(run: Path) -> list[dict]:
+    path = run / "learning_curve.csv"
+    if not path.exists():
+        return []
+    with open(path) as fh:
+        return list(csv.DictReader(fh))
+
+
+def _append_curve(run: Path, row: dict) -> None:
+    path = run / "learning_curve.csv"
+    new = not path.exists()
+    with open(path, "a", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=CURVE_FIELDS)
+        if new:
+            writer.writeheader()
+        writer.writerow(row)
+
+
+def plot_curve(run: Path) -> Path | None:
+    rows = _read_curve(run)
+    if not rows:
+        return None
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = [float(r["timesteps"]) for r in rows]
+    fig, ax = plt.subplots(figsize=(6, 3.8))
+    mean = np.array([float(r["eval_return_mean"]) for r in rows])
+    std = np.array([float(r["eval_return_std"]) for r in rows])
+    ax.plot(t, mean, "o-", label="trained (held-out seeds)")
+    ax.fill_between(t, mean - std, mean + std, alpha=0.2)
+    ax.plot(t, [float(r["train_return_mean"]) for r in rows], ".-", alpha=0.6,
+            label="training episodes")
+    ax.axhline(float(rows[-1]["passive_return_mean"]), color="k", ls="--", label="passive")
+    sky = float(rows[-1]["skyhook_return_mean"])
+    if np.isfinite(sky):
+        ax.axhline(sky, color="g", ls=":", label="skyhook")
+    ax.set_xlabel("environment steps")
+    ax.set_ylabel("episode return")
+    ax.set_title(run.name, fontsize=8)
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    path = run / "learning_curve.png"
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def save_checkpoint(model, run: Path, prefix: str) -> None:
+    model.save(run / f"{prefix}model.zip")
+    venv = model.get_env()
+    if isinstance(venv, VecNormalize):
+        venv.save(str(run / f"{prefix}vecnormalize.pkl"))
+
+
+def references(hp: dict, args: Args) -> dict[str, float]:
+    """Mean held-out return of passive and skyhook (the curve's reference lines)."""
+    venv = LimBridgeSB3VecEnv(num_envs=args.n_eval_episodes, parallel=False,
+                              **env_kwargs_of(hp))
+    out = {"passive": float(run_heldout(venv, Passive.for_env(venv), args.eval_seed)[0].mean())}
+    cfg, _ = _env_parts(venv)
+    if cfg.controls_suspension:
+        out["skyhook"] = float(run_heldout(venv, Skyhook.for_env(venv), args.eval_seed)[0].mean())
+    venv.close()
+    return out
+
+
+def setup_run(args: Args, command: str) -> tuple[Path, dict]:
+    """New run folder with its config, or the resumed one's."""
+    if args.resume:
+        run = Path(args.resume)
+        config = read_config(run)
+        if args.total_timesteps is not None:
+            config["hyperparams"]["n_timesteps"] = args.total_timesteps
+    else:
+        hp = load_hyperparams(args)
+        name = args.run_name or f"{args.algo}_{args.control}_s{args.seed}_" \
+                                f"{time.strftime('%Y%m%d-%H%M%S')}"
+        run = Path(args.log_dir) / name
+        run.mkdir(parents=True, exist_ok=False)
+        probe = LimBridgeSB3VecEnv(num_envs=1, parallel=False, **env_kwargs_of(hp))
+        cfg, labels = _env_parts(probe)
+        probe.close()
+        config = {"env_id": ENV_ID, "algo": args.algo, "control": args.control,
+                  "seed": args.seed, "hyperparams": hp, "env_kwargs": hp["env_kwargs"],
+                  "velocity_estimate": bool(hp.get("velocity_estimate", False)),
+                  "eval_seed": args.eval_seed, "n_eval_episodes": args.n_eval_episodes,
+                  "eval_freq": args.eval_freq,
+                  "observation": {"labels": list(labels), "n_cars": cfg.n_cars,
+                                  "ctrl_dt": cfg.ctrl_dt}}
+        with open(run / "args.json", "w") as fh:
+            json.dump(dataclasses.asdict(args), fh, indent=2)
+    with open(run / "config.json", "w") as fh:
+        json.dump(config, fh, indent=2)
+    with open(run / "command.txt", "a") as fh:
+        fh.write(command + "\n")
+    return run, config
+
+
+def train(args: Args, command: str = "") -> Path:
+    """Train (or resume) and return the run folder; ``command`` goes to command.txt."""
+    torch.set_num_threads(args.num_threads)
+    t0 = time.time()
+    run, config = setup_run(args, command or repr(args))
+    hp = config["hyperparams"]
+    if args.resume:  # the run's own evaluation settings
+        for k in ("eval_seed", "n_eval_episodes", "eval_freq"):
+            setattr(args, k, config[k])
+    algo = ALGOS[config["algo"]]
+    seed = config["seed"]
+    venv = VecMonitor(make_venv(hp, hp["n_envs"], config["velocity_estimate"]))
+    if args.resume:
+        venv = VecNormalize.load(str(run / "vecnormalize.pkl"), venv)
+        model = algo.load(run / "model.zip", env=venv, device="cpu")
+        # fresh irregularity streams for the continued training
+        seed = seed + model.num_timesteps
+        model.set_random_seed(seed)
+        buffer = run / "replay_buffer.pkl"
+        if buffer.exists() and hasattr(model, "load_replay_buffer"):
+            model.load_replay_buffer(buffer)
+    else:
+        set_random_seed(seed)
+        flags = _norm_flags(hp)
+        if flags["norm_obs"] or flags["norm_reward"]:
+            venv = VecNormalize(venv, gamma=hp.get("gamma", 0.99), **flags)
+        model = algo(hp.get("policy", "MlpPolicy"), venv, seed=seed, device="cpu",
+                     verbose=args.verbose, **algo_kwargs(hp, venv.action_space.shape[0]))
+    refs = references(hp, args)
+    callback = HeldOutEval(run, hp, args, refs, t0)
+    remaining = int(hp["n_timesteps"]) - model.num_timesteps
+    if remaining > 0:
+        model.learn(remaining, callback=callback, progress_bar=args.progress_bar,
+                    reset_num_timesteps=False)
+    callback.evaluate()
+    if hasattr(model, "save_replay_buffer"):
+        model.save_replay_buffer(run / "replay_buffer.pkl")
+    plot_curve(run)
+    venv.close()
+    print(f"run folder: {run}  ({time.time() - t0:.0f} s)")
+    return run
+
+
+def main(argv=None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    train(parse_args(argv), shlex.join(["python", "-m", "agents.train", *argv]))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
