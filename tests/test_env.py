@@ -219,7 +219,9 @@ def test_scenario_sampling_and_reset_options():
         loads.add(env.scenario.load)
         assert env.episode_steps == math.ceil(env.batch.n_steps(0) / 10)
     assert len(speeds) == 12 and loads == {"AW0", "AW2"}
-    assert env.max_episode_steps == math.ceil(env._engine.passage_steps(100.0) / 10)
+    env.reset(seed=0, options={"speed_kmh": 100.0})
+    assert env._engine.passage_steps(100.0) == env.batch.n_steps(0)
+    assert env.max_episode_steps == env.episode_steps  # the slowest passage
     _, info = env.reset(seed=0, options={"speed_kmh": 90.0, "load": "AW0",
                                          "irregularity": "none"})
     assert info["speed_kmh"] == 90.0 and env.scenario.load == "AW0"

@@ -13,7 +13,8 @@ from numba import njit
 FIELDS = ("carbody_acc", "gap", "qp", "qp_max", "dpp_max", "gap_min", "gap_max",
           "deck_vertical_displacement", "deck_vertical_acceleration",
           "deck_lateral_displacement", "deck_lateral_acceleration", "carbody_acc_max",
-          "cost_qp", "cost_dpp", "cost_gap", "cost", "wheel_lift")
+          "cost_qp", "cost_dpp", "cost_gap", "cost", "wheel_lift", "effort", "failure")
+TERM_COLUMNS = (0, 1, 2, 17, 18)  # carbody_acc, gap, qp, effort, failure (reward.TERMS)
 
 
 @njit(cache=True)
@@ -116,3 +117,31 @@ def gather_observation(src, index, offset, scale, bound, out):
             elif x < -bound:
                 x = -bound
             out[b, i] = x
+
+
+@njit(cache=True)
+def close_steps(out, actions, status, taken, n_phys, steps, substeps, max_steps, weights,
+                reward, terminated, truncated):
+    """Effort, failure term, reward and episode flags of each passage's control step.
+
+    out: the ``evaluate_steps`` output; actions (B, n) clipped; taken, n_phys, steps:
+    physics steps taken, of the passage, control steps so far; max_steps < 0 for none;
+    weights of the terms in ``TERM_COLUMNS`` order. reward = -(sum of weight * term),
+    summed in that order.
+    """
+    n_act = actions.shape[1]
+    for b in range(out.shape[0]):
+        e = 0.0
+        for j in range(n_act):
+            e += actions[b, j] * actions[b, j]
+        out[b, 17] = e / n_act if n_act > 0 else 0.0
+        term = status[b] != 0 or out[b, 16] > 0.0
+        left = (n_phys[b] - taken[b] + substeps - 1) // substeps  # control steps left
+        out[b, 18] = 1.0 + left if term else 0.0
+        r = 0.0
+        for i in range(5):
+            r += weights[i] * out[b, TERM_COLUMNS[i]]
+        reward[b] = -r
+        terminated[b] = term
+        truncated[b] = (not term) and (taken[b] >= n_phys[b]
+                                       or (max_steps >= 0 and steps[b] >= max_steps))

@@ -23,9 +23,11 @@ def check_actions(action, shape: tuple[int, ...]) -> tuple[np.ndarray, np.ndarra
                          f"got {action!r}") from None
     if a.shape != shape:
         raise ValueError(f"action must have shape {shape}, got {a.shape}")
-    if not np.isfinite(a).all():
+    a2 = a.reshape(-1, shape[-1])
+    if a2.size == 0 or np.abs(a2).max() <= 1.0:  # the common case: nothing to clip
+        return a2, np.zeros(a2.shape[0], dtype=np.int64)
+    if not np.isfinite(a2).all():
         raise ValueError(f"action must be finite, got {a!r}")
-    a2 = a.reshape(-1, shape[-1]) if shape else a.reshape(1, 0)
     clipped = (np.abs(a2) > 1.0).sum(axis=1)
     return np.clip(a2, -1.0, 1.0), clipped
 
@@ -87,7 +89,7 @@ class LimBridgeEnv(Env):
     | 10-15 | secondary stroke at each actuator (front zL, zR, y; rear zL, zR, y) | 10 mm |
     | 16-17 | magnetic gap at the front, rear motor centre | 4 mm (10 mm design gap) |
     | 18-23 | actuator force, in the order of the actions (suspension, both) | force limit |
-    | 18-19 (20-25 both) | motor current factor I/I0 (motor, both) | delta (1) |
+    | 18-19 (24-25 both) | motor current factor I/I0 (motor, both) | delta (1) |
 
     then two global entries: train speed (scale 100 km/h) and front-axle position ``x``
     along the track divided by the bridge length (x = 0 at the first abutment, negative

@@ -11,6 +11,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from limenv.env._kernels import FIELDS, close_steps
 from limenv.env.config import EnvConfig, _band, _load_cases, _speed_range, check_irregularity
 from limenv.env.observation import ObservationMap, source_vector
 from limenv.env.reward import TERMS, StepEvaluator, max_step_cost
@@ -71,6 +72,8 @@ class PassageBatch:
                                                    "gap": cfg.w_gap, "qp": cfg.w_qp,
                                                    "effort": cfg.w_effort})
                                     if cfg.w_failure is None else cfg.w_failure)}
+        self._weight_array = np.array([self.weights[k] for k in TERMS])
+        self._max_steps = -1 if cfg.max_episode_steps is None else int(cfg.max_episode_steps)
         self.currents = np.ones((n, sim.n_motors))
         self.forces = np.zeros((n, sim.n_actuators))
         self.rows = np.zeros((n, self.substeps, sim.layout.width))
@@ -184,19 +187,15 @@ class PassageBatch:
 
     def evaluate(self, actions: np.ndarray) -> tuple[np.ndarray, dict, np.ndarray, np.ndarray]:
         """Reward (B,), info arrays, terminated (B,), truncated (B,) of the step just taken."""
-        ev = self.evaluator(self.rows, self.done,
-                            (actions * actions).sum(axis=1) * (1.0 / actions.shape[1]))
+        out = self.evaluator(self.rows, self.done)
+        B = self.size
+        reward = np.empty(B)
+        terminated = np.empty(B, dtype=bool)
+        truncated = np.empty(B, dtype=bool)
         status = self.sim.state.status.copy()
-        terminated = (status != STATUS_OK) | ev.pop("wheel_lift")
-        left = -((self.taken - self.n_phys) // self.substeps)  # ceil of the steps left
-        ev["failure"] = np.where(terminated, 1.0 + left, 0.0)
-        reward = np.zeros(self.size)
-        for k in TERMS:
-            reward += self.weights[k] * ev[k]
-        reward = -reward
-        truncated = ~terminated & (self.taken >= self.n_phys)
-        if self.cfg.max_episode_steps is not None:
-            truncated |= ~terminated & (self.steps >= self.cfg.max_episode_steps)
+        close_steps(out, actions, status, self.taken, self.n_phys, self.steps, self.substeps,
+                    self._max_steps, self._weight_array, reward, terminated, truncated)
+        ev = {k: out[:, i] for i, k in enumerate(FIELDS)}
         ev["status"] = status
         ev["t"] = self.last_row[:, self.sim.layout.t].copy()
         ev["x_front"] = self.last_row[:, self.sim.layout.x_front].copy()

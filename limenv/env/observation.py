@@ -127,10 +127,11 @@ class ObservationMap:
     @staticmethod
     def _mode_peaks(coef: np.ndarray, elem_len: float) -> np.ndarray:
         """Largest lateral or vertical track-line amplitude of each mode, over the element
-        ends (coefficients (n_elem, 3, n_modes, 4) of the cubic in the local coordinate)."""
+        ends (coefficients (n_elem, 3, 4, n_modes) of the cubic in the local coordinate)."""
         powers = elem_len ** np.arange(4)
         trans = coef[:, [0, 2]]
-        ends = np.maximum(np.abs(trans[..., 0]), np.abs(trans @ powers)).max(axis=(0, 1))
+        at_end = np.einsum("ecpn,p->ecn", trans, powers)
+        ends = np.maximum(np.abs(trans[:, :, 0]), np.abs(at_end)).max(axis=(0, 1))
         return np.where(ends > 0.0, ends, 1.0)
 
     @property

@@ -49,14 +49,9 @@ class StepEvaluator:
         self.ref = np.array([1.0 / ACC_REF, float(m.lim_z0), 1.0 / GAP_REF, 1.0 / cfg.qp_limit,
                              cfg.qp_limit, cfg.dpp_limit, lim.valid_gap_min, lim.valid_gap_max])
 
-    def __call__(self, rows: np.ndarray, done: np.ndarray, effort: np.ndarray
-                 ) -> dict[str, np.ndarray]:
-        """rows (B, R, width) with ``done[b]`` valid leading rows; effort (B,) mean squared
-        action. Returns the terms (without failure), the signals, the costs and the
-        wheel-lift flag, each (B,)."""
-        out = np.empty((rows.shape[0], len(FIELDS)))
+    def __call__(self, rows: np.ndarray, done: np.ndarray) -> np.ndarray:
+        """(B, len(FIELDS)) terms, signals and costs from rows (B, R, width) with
+        ``done[b]`` valid leading rows (effort and failure are filled by ``close_steps``)."""
+        out = np.zeros((rows.shape[0], len(FIELDS)))
         evaluate_steps(rows, done, self.cols, self.ref, TERM_CAP, DPP_FAILURE, out)
-        ev = {k: out[:, i] for i, k in enumerate(FIELDS)}
-        ev["effort"] = effort
-        ev["wheel_lift"] = ev["wheel_lift"] > 0.0
-        return ev
+        return out
