@@ -24,7 +24,8 @@ import numpy as np
 
 from limenv.env.observation import ACC_CARBODY, GAP, RATE_CARBODY
 
-# Skyhook gains chosen by agents/tune.py (README "Skyhook gain search"); per actuator.
+# Skyhook gains chosen by agents/tune.py (agents/README.md "Skyhook gain search"), per
+# actuator; the vertical loop goes unstable at 360e3.
 SKYHOOK_VERTICAL_GAIN = 240.0e3  # c_sky vertical [N s/m]
 SKYHOOK_LATERAL_GAIN = 640.0e3  # c_sky lateral [N s/m]
 ESTIMATOR_CORNER_HZ = 0.2  # leaky-integrator corner: integrates above it, forgets drift [Hz]
@@ -144,6 +145,7 @@ class Skyhook(Controller):
                  c_vertical: float = SKYHOOK_VERTICAL_GAIN,
                  c_lateral: float = SKYHOOK_LATERAL_GAIN,
                  corner_hz: float = ESTIMATOR_CORNER_HZ):
+        labels = tuple(labels)
         self.estimator = VelocityEstimator(labels, n_cars, ctrl_dt, corner_hz)
         self.roll = np.array([_index(labels, f"car {c} body roll rate") for c in range(n_cars)])
         if n_action < 6 * n_cars:
@@ -158,6 +160,12 @@ class Skyhook(Controller):
         self.c_lateral = float(c_lateral)
         self.f_vertical = float(max_vertical_force)
         self.f_lateral = float(max_lateral_force)
+        self.params = {"labels": list(labels), "n_cars": n_cars, "n_action": n_action,
+                       "ctrl_dt": ctrl_dt, "max_vertical_force": self.f_vertical,
+                       "max_lateral_force": self.f_lateral, "secondary_half_spacing": self.b,
+                       "h1": self.h1, "c_vertical": self.c_vertical,
+                       "c_lateral": self.c_lateral, "corner_hz": corner_hz}
+        """Constructor arguments (JSON-able): ``Skyhook(**params)`` rebuilds it."""
 
     @classmethod
     def for_env(cls, env, **gains) -> Skyhook:

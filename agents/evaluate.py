@@ -162,6 +162,7 @@ def format_table(table: list[dict]) -> str:
                 cells += f"{_fmt(r[key]) + tail:>24s}"
             lines.append(f"{label:40s}{cells}")
         lines.append("")
+    lines.append("(x%): change against passive, relative to |passive| (return: + is better)")
     return "\n".join(lines)
 
 

@@ -1,11 +1,11 @@
 """Trained policies: the observation pipeline of training and a run folder's model behind
 the same ``predict`` as the classical controllers.
 
-Training stacks, on ``limenv.env.sb3.LimBridgeSB3VecEnv``: ``VelocityObservation``
+Training stacks, on ``limenv.env.sb3.LimBridgeSB3VecEnv``: ``ResidualAction``
+(optional: the policy adds to the skyhook's action), ``VelocityObservation``
 (optional: appends the car-body velocity estimates the skyhook uses, since the sensor
 observation has accelerations but no heave or sway velocity), ``VecMonitor``,
-``VecNormalize``. ``TrainedPolicy`` repeats the first and the last on single
-observations, with the normalisation statistics frozen, so any loop that drives a
+``VecNormalize``. ``TrainedPolicy`` repeats these steps on single observations, with the normalisation statistics frozen, so any loop that drives a
 classical controller drives a trained one.
 """
 
@@ -20,7 +20,7 @@ from stable_baselines3 import PPO, SAC, TD3
 from stable_baselines3.common.vec_env import VecEnvWrapper
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvObs, VecEnvStepReturn
 
-from agents.controllers import VelocityEstimator, _batch, _env_parts, _start_state
+from agents.controllers import Skyhook, VelocityEstimator, _batch, _env_parts, _start_state
 from limenv.env.observation import OBS_BOUND
 
 ALGOS = {"ppo": PPO, "sac": SAC, "td3": TD3}
@@ -67,6 +67,33 @@ class VelocityObservation(VecEnvWrapper):
         return self._augment(obs, self.velocity), reward, done, infos
 
 
+class ResidualAction(VecEnvWrapper):
+    """Residual policy on a classical controller: the env receives
+    ``clip(base(obs) + action, -1, 1)``, ``base`` driven with its own filter state on the
+    raw observations (so a zero policy output is the classical controller)."""
+
+    def __init__(self, venv, base):
+        super().__init__(venv)
+        self.base = base
+        self.obs = None
+        self.state = None
+        self.starts = np.ones(venv.num_envs, dtype=bool)
+
+    def reset(self) -> VecEnvObs:
+        self.obs = self.venv.reset()
+        self.state, self.starts = None, np.ones(self.num_envs, dtype=bool)
+        return self.obs
+
+    def step_async(self, actions: np.ndarray) -> None:
+        base, self.state = self.base.predict(self.obs, self.state, self.starts)
+        self.venv.step_async(np.clip(base + actions, -1.0, 1.0))
+
+    def step_wait(self) -> VecEnvStepReturn:
+        self.obs, reward, done, infos = self.venv.step_wait()
+        self.starts = done.copy()
+        return self.obs, reward, done, infos
+
+
 def read_config(run_dir: str | Path) -> dict:
     with open(Path(run_dir) / "config.json") as fh:
         return json.load(fh)
@@ -97,6 +124,10 @@ class TrainedPolicy:
             self.estimator = VelocityEstimator(tuple(obs["labels"]), obs["n_cars"],
                                                obs["ctrl_dt"])
             self.state_width = self.estimator.width
+        self.base = None
+        if config.get("residual"):
+            self.base = Skyhook(**config["residual"])
+        self.base_width = self.base.state_width if self.base is not None else 0
 
     @classmethod
     def load(cls, run_dir: str | Path, which: str = "best") -> TrainedPolicy:
@@ -119,7 +150,10 @@ class TrainedPolicy:
 
     def predict(self, observation, state=None, episode_start=None, deterministic=True):
         obs, single = _batch(observation)
-        s = _start_state(state, episode_start, obs.shape[0], self.state_width)
+        raw = obs
+        n = obs.shape[0]
+        full = _start_state(state, episode_start, n, self.state_width + self.base_width)
+        s, base_state = full[:, :self.state_width], full[:, self.state_width:]
         if self.estimator is not None:
             s = self.estimator.update(obs, s)
             # float32 like VelocityObservation's output
@@ -128,5 +162,9 @@ class TrainedPolicy:
             obs = np.clip((obs - self.obs_rms.mean) / np.sqrt(self.obs_rms.var + self.epsilon),
                           -self.clip_obs, self.clip_obs)  # VecNormalize.normalize_obs
         action, _ = self.model.predict(obs.astype(np.float32), deterministic=deterministic)
+        if self.base is not None:
+            base, base_state = self.base.predict(raw.astype(np.float32), base_state)
+            action = base + action
         action = np.clip(action, -1.0, 1.0).astype(np.float32)
+        s = np.concatenate([s, base_state], axis=1)
         return (action[0], s[0]) if single else (action, s)

@@ -2,6 +2,7 @@
 
     python -m agents.train --algo ppo --control suspension
     python -m agents.train --algo sac --control suspension --total-timesteps 200000
+    python -m agents.train --algo ppo --control suspension --residual skyhook
     python -m agents.train --resume logs/ppo_suspension_s0_20250101-120000
 
 Hyperparameters come from ``agents/hyperparams/<algo>.yml`` under ``LimBridge-v0`` and the
@@ -43,7 +44,7 @@ from stable_baselines3.common.utils import set_random_seed
 from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
 from agents.controllers import Passive, Skyhook, _env_parts
-from agents.policy import ALGOS, VelocityObservation, read_config
+from agents.policy import ALGOS, ResidualAction, VelocityObservation, read_config
 from limenv.env import CONTROL_MODES
 from limenv.env.sb3 import LimBridgeSB3VecEnv
 
@@ -53,8 +54,8 @@ CURVE_FIELDS = ("timesteps", "wall_s", "eval_return_mean", "eval_return_std",
                 "eval_carbody_acc_mean", "train_return_mean", "passive_return_mean",
                 "skyhook_return_mean")
 # keys of a YAML entry that are not keyword arguments of the algorithm
-META_KEYS = ("n_timesteps", "policy", "n_envs", "normalize", "velocity_estimate", "env_kwargs",
-             "noise_type", "noise_std")
+META_KEYS = ("n_timesteps", "policy", "n_envs", "normalize", "velocity_estimate", "residual",
+             "env_kwargs", "noise_type", "noise_std")
 ACTIVATIONS = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU, "elu": torch.nn.ELU}
 
 
@@ -66,6 +67,7 @@ class Args:
     seed: int = 0  # training seed (networks and the irregularity streams)
     n_envs: int | None = None  # None: n_envs of the YAML entry
     env_kwargs: dict = field(default_factory=dict)  # JSON, updates the YAML env_kwargs
+    residual: str | None = None  # "skyhook": the policy's action is added to the skyhook's
     hyperparams: str | None = None  # YAML file; None: agents/hyperparams/<algo>.yml
     eval_freq: int = 50_000  # environment steps between held-out evaluations
     n_eval_episodes: int = 8  # held-out passages per evaluation (one per seed)
@@ -112,6 +114,10 @@ def load_hyperparams(args: Args) -> dict:
     hp["env_kwargs"] = {**hp.get("env_kwargs", {}), **args.env_kwargs, "control": args.control}
     if args.n_envs is not None:
         hp["n_envs"] = args.n_envs
+    if args.residual is not None:
+        if args.residual != "skyhook":
+            raise SystemExit(f"--residual must be 'skyhook', got {args.residual!r}")
+        hp["residual"] = args.residual
     if args.total_timesteps is not None:
         hp["n_timesteps"] = args.total_timesteps
     return hp
@@ -122,9 +128,12 @@ def env_kwargs_of(hp: dict) -> dict:
     return {k: tuple(v) if isinstance(v, list) else v for k, v in hp["env_kwargs"].items()}
 
 
-def make_venv(hp: dict, n_envs: int, velocity: bool):
+def make_venv(hp: dict, n_envs: int):
+    """The vector env of the scenario with the run's action and observation wrappers."""
     venv = LimBridgeSB3VecEnv(num_envs=n_envs, parallel=False, **env_kwargs_of(hp))
-    return VelocityObservation(venv) if velocity else venv
+    if hp.get("residual") == "skyhook":
+        venv = ResidualAction(venv, Skyhook.for_env(venv))
+    return VelocityObservation(venv) if hp.get("velocity_estimate") else venv
 
 
 def linear_schedule(start: float):
@@ -178,7 +187,7 @@ class HeldOutEval(BaseCallback):
         self.run = run
         self.args = args
         self.references = references
-        self.eval_env = make_venv(hp, args.n_eval_episodes, hp.get("velocity_estimate", False))
+        self.eval_env = make_venv(hp, args.n_eval_episodes)
         if _norm_flags(hp)["norm_obs"]:
             self.eval_env = VecNormalize(self.eval_env, training=False, norm_obs=True,
                                          norm_reward=False)
@@ -309,16 +318,19 @@ def setup_run(args: Args, command: str) -> tuple[Path, dict]:
             config["hyperparams"]["n_timesteps"] = args.total_timesteps
     else:
         hp = load_hyperparams(args)
-        name = args.run_name or f"{args.algo}_{args.control}_s{args.seed}_" \
+        kind = args.control + ("_residual" if hp.get("residual") else "")
+        name = args.run_name or f"{args.algo}_{kind}_s{args.seed}_" \
                                 f"{time.strftime('%Y%m%d-%H%M%S')}"
         run = Path(args.log_dir) / name
         run.mkdir(parents=True, exist_ok=False)
         probe = LimBridgeSB3VecEnv(num_envs=1, parallel=False, **env_kwargs_of(hp))
         cfg, labels = _env_parts(probe)
+        residual = Skyhook.for_env(probe).params if hp.get("residual") == "skyhook" else None
         probe.close()
         config = {"env_id": ENV_ID, "algo": args.algo, "control": args.control,
                   "seed": args.seed, "hyperparams": hp, "env_kwargs": hp["env_kwargs"],
                   "velocity_estimate": bool(hp.get("velocity_estimate", False)),
+                  "residual": residual,
                   "eval_seed": args.eval_seed, "n_eval_episodes": args.n_eval_episodes,
                   "eval_freq": args.eval_freq,
                   "observation": {"labels": list(labels), "n_cars": cfg.n_cars,
@@ -343,7 +355,7 @@ def train(args: Args, command: str = "") -> Path:
             setattr(args, k, config[k])
     algo = ALGOS[config["algo"]]
     seed = config["seed"]
-    venv = VecMonitor(make_venv(hp, hp["n_envs"], config["velocity_estimate"]))
+    venv = VecMonitor(make_venv(hp, hp["n_envs"]))
     if args.resume:
         venv = VecNormalize.load(str(run / "vecnormalize.pkl"), venv)
         model = algo.load(run / "model.zip", env=venv, device="cpu")

@@ -3,9 +3,11 @@
 A coordinate search on tuning seeds that the evaluation never uses: first the vertical
 gain with no lateral skyhook, then the lateral gain at the best vertical one. Each gain
 is scored by the mean episode return (the environment's reward: comfort, gap, Q/P and
-actuator effort) over every (seed, speed, load) passage; gains for which a passage failed
-(too high a loop gain for the 100 Hz control step and the actuator lag makes the loop
-unstable) are out. The car-body RMS accelerations are reported next to it. Writes ``skyhook_search.csv`` in ``--out``.
+actuator effort) over every (seed, speed, load) passage; gains for which a passage
+terminated are out. The car-body RMS accelerations are reported next to it. Too high a
+vertical gain for the 100 Hz control step and the 10 ms actuator lag makes the loop
+unstable (a limit cycle at the force limit, with a return far below passive), so the
+highest-return gain of the grid sits below the first unstable one. Writes ``skyhook_search.csv`` in ``--out``.
 """
 
 from __future__ import annotations

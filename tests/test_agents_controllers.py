@@ -106,3 +106,29 @@ def test_gap_controller_lowers_the_gap_deviation_and_the_opposite_sign_raises_it
         assert not row["terminated"] and row["steps"] == env.unwrapped.episode_steps
     assert pd["gap_deviation_rms_mm"] < 0.9 * passive["gap_deviation_rms_mm"]
     assert wrong["gap_deviation_rms_mm"] > passive["gap_deviation_rms_mm"]
+
+
+class ZeroModel:
+    def predict(self, obs, deterministic=True):
+        return np.zeros((obs.shape[0], 6), dtype=np.float32), None
+
+
+def test_residual_with_zero_output_is_the_skyhook_on_vector_and_single_env():
+    from agents.policy import ResidualAction, TrainedPolicy
+    from limenv.env.sb3 import LimBridgeSB3VecEnv
+
+    env = short_env()
+    sky = passage(env, Skyhook.for_env(env), SEED)
+    venv = LimBridgeSB3VecEnv(num_envs=1, parallel=False, **SHORT)
+    wrapped = ResidualAction(venv, Skyhook.for_env(venv))
+    wrapped.seed(SEED)
+    wrapped.reset()
+    ret, done = 0.0, False
+    while not done:
+        _, reward, dones, _ = wrapped.step(np.zeros((1, 6), dtype=np.float32))
+        ret += float(reward[0])
+        done = bool(dones[0])
+    assert ret == pytest.approx(sky["return"], rel=1e-5)  # SB3 rewards are float32
+    config = {"env_kwargs": SHORT, "residual": Skyhook.for_env(env).params}
+    policy = TrainedPolicy(ZeroModel(), config)
+    assert passage(env, policy, SEED)["return"] == sky["return"]

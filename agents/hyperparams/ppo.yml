@@ -13,9 +13,9 @@ LimBridge-v0:
     n_steps: 256
     batch_size: 512
     n_epochs: 10
-    gamma: 0.99
+    gamma: 0.98
     gae_lambda: 0.95
-    learning_rate: lin_3e-4
+    learning_rate: lin_1e-4
     clip_range: 0.2
     ent_coef: 0.0
     max_grad_norm: 0.5
