@@ -160,25 +160,26 @@ def lim_force(dz, slope_x, slope_y, current_factor, params):
     out_of_range = g_min < g_lo or g_max > g_hi
     collision = g_min <= clearance
 
+    s = current_factor
+    if law == 0.0 and g_min >= g_lo and g_max <= g_hi:
+        # closed form: moments of the rectangle, int xi^2 = A l^2/12, int eta^2 = A w^2/12
+        # (the common case; returned without touching an array)
+        ixx = area * hl * hl / 3.0
+        iyy = area * hw * hw / 3.0
+        f = c2 * gc * gc + c1 * gc + c0
+        df = 2.0 * c2 * gc + c1
+        dF_dsx = 2.0 * c2 * slope_x * ixx
+        dF_dsy = 2.0 * c2 * slope_y * iyy
+        return (s * (area * f + c2 * (slope_x * slope_x * ixx + slope_y * slope_y * iyy)),
+                s * slope_x * ixx * df, s * slope_y * iyy * df,
+                s * area * df, s * dF_dsx, s * dF_dsy,
+                s * dF_dsx, s * ixx * df, 0.0,
+                s * dF_dsy, 0.0, s * iyy * df,
+                g_min, out_of_range, collision)
+
     acc = np.zeros(12)
     if law == 0.0:
-        if g_min >= g_lo and g_max <= g_hi:
-            # closed form: moments of the rectangle, int xi^2 = A l^2/12, int eta^2 = A w^2/12
-            ixx = area * hl * hl / 3.0
-            iyy = area * hw * hw / 3.0
-            f = c2 * gc * gc + c1 * gc + c0
-            df = 2.0 * c2 * gc + c1
-            acc[0] = area * f + c2 * (slope_x * slope_x * ixx + slope_y * slope_y * iyy)
-            acc[1] = slope_x * ixx * df
-            acc[2] = slope_y * iyy * df
-            acc[3] = area * df
-            acc[4] = 2.0 * c2 * slope_x * ixx
-            acc[5] = 2.0 * c2 * slope_y * iyy
-            acc[6] = acc[4]
-            acc[7] = ixx * df
-            acc[9] = acc[5]
-            acc[11] = iyy * df
-        elif g_max <= g_lo or g_min >= g_hi:
+        if g_max <= g_lo or g_min >= g_hi:
             g_hold = g_lo if g_max <= g_lo else g_hi
             acc[0] = area * (c2 * g_hold * g_hold + c1 * g_hold + c0)
         else:
@@ -207,7 +208,6 @@ def lim_force(dz, slope_x, slope_y, current_factor, params):
         acc[6] = acc[4]
         acc[9] = acc[5]
         acc[10] = acc[8]
-    s = current_factor
     return (s * acc[0], s * acc[1], s * acc[2], s * acc[3], s * acc[4], s * acc[5],
             s * acc[6], s * acc[7], s * acc[8], s * acc[9], s * acc[10], s * acc[11],
             g_min, out_of_range, collision)

@@ -198,7 +198,7 @@ class Layout(NamedTuple):
 # pieces
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _shape_at(shape, elem_len, n_elem, x, comp, start, out):
     """Track-line mode shape of component ``comp`` and its x-derivatives at ``x`` ->
     out[deriv, mode] for modes ``start..n-1`` (the others have no amplitude there)."""
@@ -220,14 +220,14 @@ def _shape_at(shape, elem_len, n_elem, x, comp, start, out):
         out[2, j] = 2.0 * c2 + 6.0 * c3 * s
 
 
-@njit(cache=True)
-def _irr_at(table, x0, dx, x, comp, v, out):
+@njit(cache=True, inline="always")
+def _irr_at(irr, b, x0, dx, x, comp, v, out):
     """Irregularity of one component at ``x``: value and time derivatives at speed v.
 
     Cubic Hermite of (value, slope) for the value, of (slope, curvature) for the
     slope, linear for the curvature.
     """
-    n = table.shape[0]
+    n = irr.shape[1]
     p = (x - x0) / dx
     i = int(np.floor(p))
     if i < 0:
@@ -241,12 +241,12 @@ def _irr_at(table, x0, dx, x, comp, v, out):
     h10 = s**3 - 2 * s**2 + s
     h01 = -2 * s**3 + 3 * s**2
     h11 = s**3 - s**2
-    f0 = table[i, comp, 0]
-    f1 = table[i + 1, comp, 0]
-    d0 = table[i, comp, 1]
-    d1 = table[i + 1, comp, 1]
-    e0 = table[i, comp, 2]
-    e1 = table[i + 1, comp, 2]
+    f0 = irr[b, i, comp, 0]
+    f1 = irr[b, i + 1, comp, 0]
+    d0 = irr[b, i, comp, 1]
+    d1 = irr[b, i + 1, comp, 1]
+    e0 = irr[b, i, comp, 2]
+    e1 = irr[b, i + 1, comp, 2]
     val = h00 * f0 + h10 * dx * d0 + h01 * f1 + h11 * dx * d1
     slope = h00 * d0 + h10 * dx * e0 + h01 * d1 + h11 * dx * e1
     curv = (1.0 - s) * e0 + s * e1
@@ -276,6 +276,65 @@ def _dot(x, y, start, stop):
     return (s0 + s1) + (s2 + s3)
 
 
+# The same dot product on a row of a 2-D, 3-D or 5-D array given by its leading indices:
+# indexing in place avoids creating (reference-counted) array views in the inner loops.
+@njit(cache=True, inline="always")
+def _dot2(X, i, y, start, stop):
+    s0 = 0.0
+    s1 = 0.0
+    s2 = 0.0
+    s3 = 0.0
+    j = start
+    while j + 3 < stop:
+        s0 += X[i, j] * y[j]
+        s1 += X[i, j + 1] * y[j + 1]
+        s2 += X[i, j + 2] * y[j + 2]
+        s3 += X[i, j + 3] * y[j + 3]
+        j += 4
+    while j < stop:
+        s0 += X[i, j] * y[j]
+        j += 1
+    return (s0 + s1) + (s2 + s3)
+
+
+@njit(cache=True, inline="always")
+def _dot3(X, i0, i1, y, start, stop):
+    s0 = 0.0
+    s1 = 0.0
+    s2 = 0.0
+    s3 = 0.0
+    j = start
+    while j + 3 < stop:
+        s0 += X[i0, i1, j] * y[j]
+        s1 += X[i0, i1, j + 1] * y[j + 1]
+        s2 += X[i0, i1, j + 2] * y[j + 2]
+        s3 += X[i0, i1, j + 3] * y[j + 3]
+        j += 4
+    while j < stop:
+        s0 += X[i0, i1, j] * y[j]
+        j += 1
+    return (s0 + s1) + (s2 + s3)
+
+
+@njit(cache=True, inline="always")
+def _dot5(X, i0, i1, i2, i3, y, start, stop):
+    s0 = 0.0
+    s1 = 0.0
+    s2 = 0.0
+    s3 = 0.0
+    j = start
+    while j + 3 < stop:
+        s0 += X[i0, i1, i2, i3, j] * y[j]
+        s1 += X[i0, i1, i2, i3, j + 1] * y[j + 1]
+        s2 += X[i0, i1, i2, i3, j + 2] * y[j + 2]
+        s3 += X[i0, i1, i2, i3, j + 3] * y[j + 3]
+        j += 4
+    while j < stop:
+        s0 += X[i0, i1, i2, i3, j] * y[j]
+        j += 1
+    return (s0 + s1) + (s2 + s3)
+
+
 @njit(cache=True)
 def _lu_inplace(A, n):
     """LU factorisation without pivoting (the matrix is strongly diagonally dominant:
@@ -294,26 +353,26 @@ def _lu_inplace(A, n):
 @njit(cache=True)
 def _lu_solve(A, n, b):
     for i in range(n):
-        b[i] -= _dot(A[i], b, 0, i)
+        b[i] -= _dot2(A, i, b, 0, i)
     for i in range(n - 1, -1, -1):
-        b[i] = (b[i] - _dot(A[i], b, i + 1, n)) / A[i, i]
+        b[i] = (b[i] - _dot2(A, i, b, i + 1, n)) / A[i, i]
 
 
-@njit(cache=True)
-def _lim_update(m, b, st, ws, c, u_car, w_car, currents, row, lay):
-    """LIM forces of the motors of car ``c`` for car DOF ``u_car`` and plate coordinates
-    ``w_car``; stores them in the state and the gap outputs in ``row``. Returns
+@njit(cache=True, inline="always")
+def _lim_update(m, b, st, ws, c, u1, w1, currents, row, lay):
+    """LIM forces of the motors of car ``c`` for car DOF ``u1[c]`` and plate coordinates
+    ``w1[c]``; stores them in the state and the gap outputs in ``row``. Returns
     (largest change of a force component [N], collision flag)."""
     nm = m.motor_dofs.shape[0]
     change = 0.0
     collide = False
     for k in range(nm):
-        dz = u_car[m.motor_dofs[k, 0]] - w_car[m.motor_iface[k, 0]]  # paper Eq. 2
+        dz = u1[c, m.motor_dofs[k, 0]] - w1[c, m.motor_iface[k, 0]]  # paper Eq. 2
         # nose-down pitch closes the gap ahead; the plate tilts with the deck (and track)
         pz = m.motor_iface[k, 0]
         plate_slope = ws.gq[b, c, pz, 1] + ws.rslope[b, c, pz]
-        slope_x = -u_car[m.motor_dofs[k, 2]] - plate_slope
-        slope_y = u_car[m.motor_dofs[k, 1]] - w_car[m.motor_iface[k, 1]]
+        slope_x = -u1[c, m.motor_dofs[k, 2]] - plate_slope
+        slope_y = u1[c, m.motor_dofs[k, 1]] - w1[c, m.motor_iface[k, 1]]
         cf = currents[c * nm + k]
         res = lim_force(dz, slope_x, slope_y, cf * cf, m.lim_params)
         F = res[0]
@@ -343,7 +402,7 @@ def _lim_update(m, b, st, ws, c, u_car, w_car, currents, row, lay):
     return change, collide
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _car_constant_parts(m, b, st, ws, c):
     """ubar: the car's new DOF for q_{n+1} = 0, and fc: its interface forces for
     q_{n+1} = 0, for the current LIM forces. The LIM-free parts ``ubar0``, ``fc0`` are
@@ -369,8 +428,8 @@ def _car_constant_parts(m, b, st, ws, c):
         ws.fc[b, c, m.motor_iface[k, 1]] += st.lim_w[b, c, k, 1]
 
 
-@njit(cache=True)
-def _recover_car(m, b, ws, c, q1, u_out, w_out, full):
+@njit(cache=True, inline="always")
+def _recover_car(m, b, ws, c, q1, u1, w1, full):
     """Interface displacements and car DOF for the modal solution ``q1``.
 
     With ``full`` False only what the LIM forces need (the motor DOF of ``u``, and
@@ -384,26 +443,26 @@ def _recover_car(m, b, ws, c, q1, u_out, w_out, full):
     for k in range(ni):
         if ws.onb[b, c, k]:
             j0 = m.comp_start[m.iface_comp[k]]
-            ws.gq[b, c, k, 0] = _dot(ws.G[b, c, k, 0], q1, j0, n)
-            ws.gq[b, c, k, 1] = _dot(ws.G[b, c, k, 1], q1, j0, n)
+            ws.gq[b, c, k, 0] = _dot5(ws.G, b, c, k, 0, q1, j0, n)
+            ws.gq[b, c, k, 1] = _dot5(ws.G, b, c, k, 1, q1, j0, n)
             if full:
-                ws.gq[b, c, k, 2] = _dot(ws.G[b, c, k, 2], q1, j0, n)
+                ws.gq[b, c, k, 2] = _dot5(ws.G, b, c, k, 2, q1, j0, n)
         else:
             ws.gq[b, c, k, 0] = 0.0
             ws.gq[b, c, k, 1] = 0.0
             ws.gq[b, c, k, 2] = 0.0
-        w_out[k] = ws.gq[b, c, k, 0] + ws.wc[b, c, k, 0]
+        w1[c, k] = ws.gq[b, c, k, 0] + ws.wc[b, c, k, 0]
     if full:
         for i in range(nf):
-            u_out[i] = _car_dof(m, b, ws, c, i, v)
+            u1[c, i] = _car_dof(m, b, ws, c, i, v)
     else:
         for k in range(nm):
             for j in range(3):
                 i = m.motor_dofs[k, j]
-                u_out[i] = _car_dof(m, b, ws, c, i, v)
+                u1[c, i] = _car_dof(m, b, ws, c, i, v)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _car_dof(m, b, ws, c, i, v):
     """Car DOF ``i`` = ubar_i - P_K w_q - P_C w_q' over the coordinates on the bridge."""
     ni = m.iface_comp.shape[0]
@@ -464,7 +523,7 @@ def _substep(m, st, ws, b, currents, act_cmd, row, lay):
             else:
                 ws.onb[b, c, k] = 0
             if m.iface_irr[k]:
-                _irr_at(m.irr[b], m.irr_x0[b], m.irr_dx, xk, comp, v, rr)
+                _irr_at(m.irr, b, m.irr_x0[b], m.irr_dx, xk, comp, v, rr)
             else:
                 rr[0] = 0.0
                 rr[1] = 0.0
@@ -475,9 +534,9 @@ def _substep(m, st, ws, b, currents, act_cmd, row, lay):
             w1 = rr[1]
             w2 = rr[2]
             if ws.onb[b, c, k]:
-                w1 += _dot(ws.G[b, c, k, 0], hv, j0, n)
-                w2 += _dot(ws.G[b, c, k, 0], ha, j0, n) + 2.0 * v * _dot(ws.G[b, c, k, 1], hv,
-                                                                          j0, n)
+                w1 += _dot5(ws.G, b, c, k, 0, hv, j0, n)
+                w2 += (_dot5(ws.G, b, c, k, 0, ha, j0, n)
+                       + 2.0 * v * _dot5(ws.G, b, c, k, 1, hv, j0, n))
             ws.wc[b, c, k, 0] = w0
             ws.wc[b, c, k, 1] = w1
             ws.wc[b, c, k, 2] = w2
@@ -488,14 +547,15 @@ def _substep(m, st, ws, b, currents, act_cmd, row, lay):
             hu_v[j] = -a1 * st.u[b, c, j] - st.ud[b, c, j]
             hu_a[j] = -a0 * st.u[b, c, j] - a2 * st.ud[b, c, j] - st.udd[b, c, j]
         for i in range(nf):
-            acc = -_dot(m.M[b, i], hu_a, 0, nf) - _dot(m.C[b, i], hu_v, 0, nf)
+            acc = -_dot3(m.M, b, i, hu_a, 0, nf) - _dot3(m.C, b, i, hu_v, 0, nf)
             for k in range(ni):
                 acc -= m.K_uw[b, i, k] * ws.wc[b, c, k, 0] + m.C_uw[b, i, k] * ws.wc[b, c, k, 1]
             for a in range(na):
                 acc += m.B_act[b, i, a] * st.f_act[b, c, a]
             ws.base_u[b, c, i] = acc
+        base_c = ws.base_u[b, c]
         for i in range(nf):
-            ws.ubar0[b, c, i] = _dot(m.Khat_inv[b, i], ws.base_u[b, c], 0, nf)
+            ws.ubar0[b, c, i] = _dot3(m.Khat_inv, b, i, base_c, 0, nf)
         # interface force for q_{n+1} = 0 without LIM forces
         for k in range(ni):
             acc = m.f_static[b, k]
@@ -569,8 +629,8 @@ def _substep(m, st, ws, b, currents, act_cmd, row, lay):
         change = 0.0
         collide = False
         for c in range(n_cars):
-            _recover_car(m, b, ws, c, q1, u1[c], w1v[c], False)
-            ch, col = _lim_update(m, b, st, ws, c, u1[c], w1v[c], currents, row, lay)
+            _recover_car(m, b, ws, c, q1, u1, w1v, False)
+            ch, col = _lim_update(m, b, st, ws, c, u1, w1v, currents, row, lay)
             change = max(change, ch)
             collide = collide or col
         if nm == 0 or change <= tol:
@@ -579,7 +639,7 @@ def _substep(m, st, ws, b, currents, act_cmd, row, lay):
     # the LIM forces stored now belong to (u1, w1); the accepted step used the previous
     # iterate, within the tolerance.
     for c in range(n_cars):
-        _recover_car(m, b, ws, c, q1, u1[c], w1v[c], True)
+        _recover_car(m, b, ws, c, q1, u1, w1v, True)
 
     # Newmark update
     for j in range(n):
@@ -619,8 +679,8 @@ def _substep(m, st, ws, b, currents, act_cmd, row, lay):
     n_spans = m.midspan.shape[0]
     for s in range(n_spans):
         for d in range(2):
-            row[lay.deck_disp + 2 * s + d] = _dot(m.midspan[s, d], q, 0, n)
-            row[lay.deck_acc + 2 * s + d] = _dot(m.midspan[s, d], qdd, 0, n)
+            row[lay.deck_disp + 2 * s + d] = _dot3(m.midspan, s, d, q, 0, n)
+            row[lay.deck_acc + 2 * s + d] = _dot3(m.midspan, s, d, qdd, 0, n)
             acc_s = 0.0
             for j in range(n):
                 acc_s += m.midspan[s, d, j] * qs[j] / m.omega2[j]
