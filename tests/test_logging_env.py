@@ -171,3 +171,21 @@ def test_uncaught_exception_leaves_complete_file(tmp_path):
     steps, _ = read_series(path, "/env/reward", timeline="env_step")
     np.testing.assert_array_equal(steps, np.arange(1, 11))
     assert read_series(path, "/metrics/gap")[1].shape[0] == 100
+
+
+def test_render_mode_rerun_records_each_episode(tmp_path, reference, monkeypatch):
+    """gym.make(..., render_mode="rerun") writes one recording per episode to
+    $LIMENV_RERUN_DIR and leaves the episode unchanged."""
+    monkeypatch.setenv("LIMENV_RERUN_DIR", str(tmp_path))
+    monkeypatch.delenv(ENV_VAR, raising=False)
+    acts, ref = reference
+    env = gym.make("LimBridge-v0", render_mode="rerun", **ENV_KW)
+    out = _rollout(env, acts)
+    env.close()
+    np.testing.assert_array_equal(np.array(out["obs"]), np.array(ref["obs"]))
+    path = tmp_path / "episode-00000.rrd"
+    assert path.exists()
+    rows = np.concatenate(ref["rows"])
+    times, gap = read_series(path, "/metrics/gap")
+    np.testing.assert_allclose(times, rows[:, 0], atol=1e-9)
+    assert gap.shape[0] == rows.shape[0]

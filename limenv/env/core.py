@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 from gymnasium import Env, spaces
 
@@ -45,6 +47,11 @@ def info_dict(ev: dict, b: int, clipped: int) -> dict:
     info["x_front"] = float(ev["x_front"][b])
     info["speed_kmh"] = float(ev["speed_kmh"][b])
     return info
+
+
+# render_mode="rerun": where the episode recordings go (limenv.logging.EpisodeRecorder)
+RERUN_DIR_VARIABLE = "LIMENV_RERUN_DIR"
+RERUN_DEFAULT_DIR = os.path.join("logs", "rerun")
 
 
 class LimBridgeEnv(Env):
@@ -145,11 +152,13 @@ class LimBridgeEnv(Env):
     Every field of ``limenv.env.EnvConfig``: ``control``, ``observation``, ``ctrl_dt``
     (0.01 s), ``sim_dt`` (0.001 s; the ratio must be an integer), ``speed_kmh`` (70 or
     a (low, high) range), ``load`` ('AW2', or e.g. ('AW0', 'AW2')), ``irregularity``
-    ('fra6'), ``band`` ((1, 80) m), ``n_cars`` (4), ``n_modes`` (None: 40), ``run_in``,
+    (``limenv.sim.DEFAULT_SPECTRUM``), ``band`` ((1, 80) m), ``n_cars`` (4), ``n_modes`` (None: 40), ``run_in``,
     ``run_out``, ``taper``, ``actuator_tau`` (0.01 s), the force limits,
     ``current_delta``, the weights, ``qp_limit``, ``dpp_limit``, ``max_episode_steps``,
     ``bridge``, ``vehicle`` (configuration objects; the LIM model is ``vehicle.lim``); and ``render_mode``
-    (None or 'rgb_array': a side view of the train on the bridge).
+    (None, 'rgb_array': a side view of the train on the bridge, or 'rerun': every episode
+    recorded to ``$LIMENV_RERUN_DIR/episode-NNNNN.rrd``, default ``logs/rerun``;
+    ``LIMENV_RERUN=0`` turns it off).
 
     ## Solver access
     ``env.unwrapped.batch`` is the ``BatchSimulator`` (one passage), ``last_outputs``
@@ -161,13 +170,20 @@ class LimBridgeEnv(Env):
     - v0: initial version.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 100}
+    metadata = {"render_modes": ["rgb_array", "rerun"], "render_fps": 100}
 
     def __init__(self, render_mode: str | None = None, **kwargs):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or one of "
                              f"{self.metadata['render_modes']}, got {render_mode!r}")
         self.render_mode = render_mode
+        self._recorder = None
+        if render_mode == "rerun":
+            from limenv.logging import EpisodeRecorder, recording_enabled
+
+            if recording_enabled():
+                self._recorder = EpisodeRecorder(os.environ.get(RERUN_DIR_VARIABLE,
+                                                                RERUN_DEFAULT_DIR))
         self.config = EnvConfig(**kwargs)
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self.config.ctrl_dt)}
         self._engine = PassageBatch(self.config, 1, parallel=False)
@@ -218,7 +234,10 @@ class LimBridgeEnv(Env):
         self._engine.reset(0, self.np_random, opts)
         self.last_outputs = np.zeros((0, self.batch.layout.width))
         self._over = False
-        return self._engine.observe()[0], self._engine.reset_info(0)
+        obs, info = self._engine.observe()[0], self._engine.reset_info(0)
+        if self._recorder is not None:
+            self._recorder.on_reset(self, obs, info)
+        return obs, info
 
     def step(self, action):
         if self._over:
@@ -231,8 +250,10 @@ class LimBridgeEnv(Env):
         self.last_outputs = e.rows[0, :e.done[0]].copy()
         term, trunc = bool(terminated[0]), bool(truncated[0])
         self._over = term or trunc
-        return (e.observe()[0], float(reward[0]), term, trunc,
-                info_dict(ev, 0, int(clipped[0])))
+        obs, rew, info = e.observe()[0], float(reward[0]), info_dict(ev, 0, int(clipped[0]))
+        if self._recorder is not None:
+            self._recorder.on_step(self, a, obs, rew, term, trunc, info)
+        return obs, rew, term, trunc, info
 
     def results(self, rows: np.ndarray) -> Results:
         """``limenv.sim.Results`` of the current episode from its concatenated output rows
@@ -241,9 +262,16 @@ class LimBridgeEnv(Env):
                        int(self.batch.state.status[0]))
 
     def render(self):
+        """``rgb_array``: a side view; ``rerun``: episodes are recorded as they run (files
+        under ``$LIMENV_RERUN_DIR``, default ``logs/rerun``), nothing is returned."""
         if self.render_mode != "rgb_array":
             return None
         return side_view(self._engine, 0)
+
+    def close(self):
+        if self._recorder is not None:
+            self._recorder.close()
+        super().close()
 
 
 def side_view(engine: PassageBatch, b: int, height: int = 120, width: int = 480) -> np.ndarray:
