@@ -151,7 +151,7 @@ def format_table(table: list[dict]) -> str:
     for load in dict.fromkeys(r["load"] for r in table):
         block = [r for r in table if r["load"] == load]
         title = f"load {load} ({block[0]['passages']} passages each)"
-        head = f"{title:40s}" + "".join(f"{r['controller'][:22]:>24s}" for r in block)
+        head = f"{title:40s}" + "".join(f"{r['controller'][:26]:>28s}" for r in block)
         lines += [head, "-" * len(head)]
         for key, label, _ in METRICS:
             cells = ""
@@ -159,7 +159,7 @@ def format_table(table: list[dict]) -> str:
                 pct = r[f"{key}_pct"]
                 shown = r["controller"] != "passive" and np.isfinite(pct)
                 tail = f" ({pct:+.1f}%)" if shown else ""
-                cells += f"{_fmt(r[key]) + tail:>24s}"
+                cells += f"{_fmt(r[key]) + tail:>28s}"
             lines.append(f"{label:40s}{cells}")
         lines.append("")
     lines.append("(x%): change against passive, relative to |passive| (return: + is better)")

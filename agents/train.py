@@ -195,8 +195,9 @@ class HeldOutEval(BaseCallback):
         self.next_eval = 0
         self.t0 = t0
         rows = _read_curve(run)
-        if rows:
+        if rows:  # resumed: keep the best so far and count wall time on
             self.best = max(float(r["eval_return_mean"]) for r in rows)
+            self.t0 = t0 - float(rows[-1]["wall_s"])
 
     def _on_training_start(self) -> None:
         self.next_eval = self.num_timesteps + self.args.eval_freq
@@ -213,7 +214,7 @@ class HeldOutEval(BaseCallback):
             self.eval_env.obs_rms = train_env.obs_rms
         ret, comfort = run_heldout(self.eval_env, self.model, self.args.eval_seed)
         buf = [e["r"] for e in self.model.ep_info_buffer]
-        row = {"timesteps": self.num_timesteps, "wall_s": round(time.time() - self.t0, 1),
+        row = {"timesteps": self.model.num_timesteps, "wall_s": round(time.time() - self.t0, 1),
                "eval_return_mean": float(ret.mean()), "eval_return_std": float(ret.std()),
                "eval_carbody_acc_mean": float(comfort.mean()),
                "train_return_mean": float(np.mean(buf)) if buf else float("nan"),
@@ -225,7 +226,7 @@ class HeldOutEval(BaseCallback):
             self.best = row["eval_return_mean"]
             save_checkpoint(self.model, self.run, "best_")
         if self.args.verbose or not self.args.progress_bar:
-            print(f"[{self.num_timesteps}] held-out return {row['eval_return_mean']:.4f} "
+            print(f"[{self.model.num_timesteps}] held-out return {row['eval_return_mean']:.4f} "
                   f"(passive {row['passive_return_mean']:.4f}, "
                   f"skyhook {row['skyhook_return_mean']:.4f})", flush=True)
 
@@ -378,6 +379,8 @@ def train(args: Args, command: str = "") -> Path:
     if remaining > 0:
         model.learn(remaining, callback=callback, progress_bar=args.progress_bar,
                     reset_num_timesteps=False)
+    else:  # nothing left: just the final evaluation and figure
+        callback.init_callback(model)
     callback.evaluate()
     if hasattr(model, "save_replay_buffer"):
         model.save_replay_buffer(run / "replay_buffer.pkl")
