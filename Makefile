@@ -3,6 +3,8 @@ PYTHON ?= python3.11
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+# small dense eigenproblems on 2 cores: threaded BLAS only adds contention
+export OPENBLAS_NUM_THREADS ?= 1
 
 $(STAMP): pyproject.toml constraints.txt
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -22,6 +24,9 @@ lint: $(STAMP)
 	$(BIN)/ruff check limenv agents benchmarks tests
 
 bench: $(STAMP)
-	$(BIN)/python -m benchmarks.run_all
+	$(BIN)/python -m benchmarks.bench_solver
+	$(BIN)/python -m benchmarks.bench_env
+	$(BIN)/python -m benchmarks.bench_sweep
+	$(BIN)/python -m benchmarks.bench_logging
 
 .PHONY: venv paper test lint bench

@@ -255,29 +255,10 @@ def _irr_at(irr, b, x0, dx, x, comp, v, out):
     out[2] = v * v * curv  # d2r/dt2 = v^2 d2r/dx2
 
 
-@njit(cache=True, inline="always")
-def _dot(x, y, start, stop):
-    """sum x[j] y[j] for j in [start, stop) with four independent partial sums: a fixed
-    summation order (reproducible bit for bit) that does not wait on one add chain."""
-    s0 = 0.0
-    s1 = 0.0
-    s2 = 0.0
-    s3 = 0.0
-    j = start
-    while j + 3 < stop:
-        s0 += x[j] * y[j]
-        s1 += x[j + 1] * y[j + 1]
-        s2 += x[j + 2] * y[j + 2]
-        s3 += x[j + 3] * y[j + 3]
-        j += 4
-    while j < stop:
-        s0 += x[j] * y[j]
-        j += 1
-    return (s0 + s1) + (s2 + s3)
-
-
-# The same dot product on a row of a 2-D, 3-D or 5-D array given by its leading indices:
-# indexing in place avoids creating (reference-counted) array views in the inner loops.
+# Dot products sum X[..., j] y[j] for j in [start, stop) over a row of a 2-D, 3-D or 5-D
+# array given by its leading indices (indexing in place creates no reference-counted views
+# in the inner loops), with four independent partial sums: a fixed summation order,
+# reproducible bit for bit, that does not wait on one add chain.
 @njit(cache=True, inline="always")
 def _dot2(X, i, y, start, stop):
     s0 = 0.0

@@ -1,0 +1,52 @@
+"""Classical controllers as sweep controllers: ``controller: agents.sweep:skyhook``.
+
+Each function has the signature ``limenv.sweep`` expects, ``run(scenario, seed) ->
+limenv.sim.Results``: it runs one whole passage of ``scenario`` through
+``gym.make("LimBridge-v0")`` under the controller and returns the solver's per-step
+results, so sweep rows of every controller carry the same maxima and indices.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+
+import limenv  # noqa: F401  (registers LimBridge-v0)
+from agents.controllers import GapPD, Skyhook
+from limenv.sim import Results, Scenario
+
+
+def _env_for(scenario: Scenario, control: str):
+    return gym.make(
+        "LimBridge-v0", control=control, speed_kmh=scenario.speed_kmh, load=scenario.load,
+        n_cars=scenario.n_cars, irregularity=scenario.irregularity, band=scenario.band,
+        run_in=scenario.run_in, run_out=scenario.run_out, taper=scenario.taper,
+        sim_dt=scenario.dt, bridge=scenario.bridge, vehicle=scenario.vehicle,
+        max_episode_steps=None)
+
+
+def run_controlled(scenario: Scenario, seed: int | None, make_controller, control: str) -> Results:
+    """One passage of ``scenario`` under ``make_controller(env)`` (an SB3-style predict)."""
+    env = _env_for(scenario, control)
+    ctrl = make_controller(env)
+    obs, _ = env.reset(seed=seed)
+    state, start, rows, done = None, np.ones(1, dtype=bool), [], False
+    while not done:
+        action, state = ctrl.predict(obs, state=state, episode_start=start, deterministic=True)
+        start = np.zeros(1, dtype=bool)
+        obs, _, terminated, truncated, _ = env.step(np.asarray(action, dtype=np.float32))
+        rows.append(env.unwrapped.last_outputs)
+        done = terminated or truncated
+    results = env.unwrapped.results(np.concatenate(rows))
+    env.close()
+    return results
+
+
+def skyhook(scenario: Scenario, seed: int | None) -> Results:
+    """The tuned skyhook on the active secondary suspension."""
+    return run_controlled(scenario, seed, Skyhook.for_env, "suspension")
+
+
+def gap_pd(scenario: Scenario, seed: int | None) -> Results:
+    """The gap-regulating PD controller on the motor currents."""
+    return run_controlled(scenario, seed, GapPD.for_env, "motor")
