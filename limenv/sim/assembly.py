@@ -56,16 +56,16 @@ def coupled_modes(track_coef: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return keep, comp_start
 
 
-def coupling_pattern(cars) -> tuple[np.ndarray, np.ndarray]:
-    """For each interface coordinate, the coordinates it is coupled to through the
-    condensed matrices of any car (T0, T1, T2)."""
-    nz = np.zeros_like(cars[0]["T0"], dtype=bool)
-    for c in cars:
-        nz |= (c["T0"] != 0) | (c["T1"] != 0) | (c["T2"] != 0)
-    ni = nz.shape[0]
+def sparsity(mats) -> tuple[np.ndarray, np.ndarray]:
+    """Column pattern of the union of the nonzeros of ``mats`` (arrays (..., rows, cols)
+    whose leading axes, e.g. the batch, are merged): per row the count and the indices."""
+    nz = np.zeros(mats[0].shape[-2:], dtype=bool)
+    for a in mats:
+        nz |= (np.asarray(a) != 0).reshape((-1,) + nz.shape).any(axis=0)
+    rows, cols_n = nz.shape
     count = nz.sum(axis=1).astype(np.int64)
-    cols = np.zeros((ni, ni), dtype=np.int64)
-    for k in range(ni):
+    cols = np.zeros((rows, cols_n), dtype=np.int64)
+    for k in range(rows):
         idx = np.flatnonzero(nz[k])
         cols[k, :idx.size] = idx
     return count, cols
@@ -174,7 +174,12 @@ def build_kernel_model(
     cdamp = np.asarray(bridge.modal_damping)[keep]
     per = [condense_car(car, nm, v) for car, v in zip(cars, speeds, strict=True)]
     stacked = {k: np.ascontiguousarray(np.stack([p[k] for p in per])) for k in per[0]}
-    t_count, t_cols = coupling_pattern(per)
+    # the step loops only over the nonzeros of the (sparse) car matrices
+    t_count, t_cols = sparsity([stacked["T0"], stacked["T1"], stacked["T2"]])
+    uu_count, uu_cols = sparsity([stacked["M"], stacked["C"]])
+    uw_count, uw_cols = sparsity([stacked["K_uw"], stacked["C_uw"]])
+    wu_count, wu_cols = sparsity([stacked["Q"], stacked["C_wu"]])
+    ww_count, ww_cols = sparsity([stacked["K_ww"], stacked["C_ww"], stacked["M_ww"]])
     car0 = cars[0]
     motor_x = float(np.max(np.abs(car0.iface_offset[car0.motor_iface[:, 0]]))) if len(
         car0.motor_iface) else 0.0
@@ -191,6 +196,8 @@ def build_kernel_model(
         comp_start=comp_start,
         t_count=t_count,
         t_cols=t_cols,
+        uu_count=uu_count, uu_cols=uu_cols, uw_count=uw_count, uw_cols=uw_cols,
+        wu_count=wu_count, wu_cols=wu_cols, ww_count=ww_count, ww_cols=ww_cols,
         iface_comp=np.asarray(car0.iface_component, dtype=np.int64),
         iface_off=np.asarray(car0.iface_offset, dtype=float),
         iface_irr=_irregular_coordinates(car0, plate_follows_track),

@@ -33,7 +33,7 @@ class Scenario:
     taper: float = 20.0  # irregularity fade-in length [m]
     dt: float = 1e-3  # physics time step [s] (paper Sec. 3.3)
     actuator_tau: float = 0.0  # first-order lag of the active actuators [s] (0 = none)
-    lim_tol: float = 1e-10  # LIM fixed-point tolerance, relative to the design force
+    lim_tol: float = 1e-7  # LIM fixed-point tolerance, relative to the design force (3 mN)
     plate_follows_track: bool = True  # reaction plate shares the rails' profile (see README)
     bridge: BridgeConfig = field(default_factory=BridgeConfig)
     vehicle: VehicleConfig = field(default_factory=VehicleConfig)

@@ -87,6 +87,15 @@ class KernelModel(NamedTuple):
     iface_irr: np.ndarray  # (ni,) int64 1 where the rail irregularity applies
     t_count: np.ndarray  # (ni,) int64 coordinates coupled to k through T0, T1, T2
     t_cols: np.ndarray  # (ni, ni) int64 their indices (first t_count[k] entries)
+    # nonzero patterns (count, columns per row) of M|C, K_uw|C_uw, Q|C_wu, K_ww|C_ww|M_ww
+    uu_count: np.ndarray
+    uu_cols: np.ndarray
+    uw_count: np.ndarray
+    uw_cols: np.ndarray
+    wu_count: np.ndarray
+    wu_cols: np.ndarray
+    ww_count: np.ndarray
+    ww_cols: np.ndarray
     car_off: np.ndarray  # (n_cars,) car centre offset from the train front [m]
     motor_dofs: np.ndarray  # (nm, 3) int64 bogie (z, roll, pitch) DOF per motor
     motor_iface: np.ndarray  # (nm, 2) int64 plate (z, roll) interface per motor
@@ -528,8 +537,12 @@ def _substep(m, st, ws, b, currents, act_cmd, row, lay):
             hu_v[j] = -a1 * st.u[b, c, j] - st.ud[b, c, j]
             hu_a[j] = -a0 * st.u[b, c, j] - a2 * st.ud[b, c, j] - st.udd[b, c, j]
         for i in range(nf):
-            acc = -_dot3(m.M, b, i, hu_a, 0, nf) - _dot3(m.C, b, i, hu_v, 0, nf)
-            for k in range(ni):
+            acc = 0.0
+            for p in range(m.uu_count[i]):
+                j = m.uu_cols[i, p]
+                acc -= m.M[b, i, j] * hu_a[j] + m.C[b, i, j] * hu_v[j]
+            for p in range(m.uw_count[i]):
+                k = m.uw_cols[i, p]
                 acc -= m.K_uw[b, i, k] * ws.wc[b, c, k, 0] + m.C_uw[b, i, k] * ws.wc[b, c, k, 1]
             for a in range(na):
                 acc += m.B_act[b, i, a] * st.f_act[b, c, a]
@@ -540,9 +553,11 @@ def _substep(m, st, ws, b, currents, act_cmd, row, lay):
         # interface force for q_{n+1} = 0 without LIM forces
         for k in range(ni):
             acc = m.f_static[b, k]
-            for j in range(nf):
+            for p in range(m.wu_count[k]):
+                j = m.wu_cols[k, p]
                 acc -= m.C_wu[b, k, j] * hu_v[j] + m.Q[b, k, j] * ws.ubar0[b, c, j]
-            for j in range(ni):
+            for p in range(m.ww_count[k]):
+                j = m.ww_cols[k, p]
                 acc -= (m.K_ww[b, k, j] * ws.wc[b, c, j, 0] + m.C_ww[b, k, j] * ws.wc[b, c, j, 1]
                         + m.M_ww[b, k, j] * ws.wc[b, c, j, 2])
             ws.fc0[b, c, k] = acc
