@@ -35,9 +35,6 @@ from numba import njit, prange
 
 from limenv.lim import lim_force
 
-# Interface components (same codes as the bridge track table).
-LATERAL, ROLL, VERTICAL = 0, 1, 2
-
 # Status codes written to ``state.status``.
 STATUS_OK = 0
 STATUS_NONFINITE = 1

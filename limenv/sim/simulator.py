@@ -43,6 +43,13 @@ SHARED_FIELDS = ("bridge", "n_cars", "dt", "run_in", "run_out", "taper", "lim", 
                  "lim_tol", "plate_follows_track")  # 'lim' is Scenario.vehicle.lim
 
 
+def _check_shared(scenario: Scenario, base: Scenario, label: str) -> None:
+    for name in SHARED_FIELDS:
+        if getattr(scenario, name) != getattr(base, name):
+            raise ValueError(f"{label}.{name} differs from the batch's {name}; "
+                             "every passage of a batch shares it")
+
+
 class SimulationError(RuntimeError):
     """A passage stopped on a physical failure or a numerical breakdown."""
 
@@ -87,10 +94,7 @@ class BatchSimulator:
         for i, s in enumerate(scenarios):
             if not isinstance(s, Scenario):
                 raise ValueError(f"scenarios[{i}] must be a Scenario, got {type(s).__name__}")
-            for name in SHARED_FIELDS:
-                if getattr(s, name) != getattr(base, name):
-                    raise ValueError(f"scenarios[{i}].{name} differs from scenarios[0].{name}; "
-                                     "a batch shares it")
+            _check_shared(s, base, f"scenarios[{i}]")
         self.scenarios = scenarios
         self.parallel = bool(parallel)
         self.bridge = _bridge(base.bridge)
@@ -155,10 +159,7 @@ class BatchSimulator:
         """Start passage ``b`` again (optionally with a new scenario), with a new
         irregularity sample from ``rng``."""
         if scenario is not None:
-            base = self.scenarios[0]
-            for name in SHARED_FIELDS:
-                if getattr(scenario, name) != getattr(base, name):
-                    raise ValueError(f"scenario.{name} cannot change within a batch")
+            _check_shared(scenario, self.scenarios[0], "scenario")
             self.scenarios[b] = scenario
             car = _car(scenario.vehicle, scenario.load)
             for key, val in condense_car(car, Newmark(scenario.dt), scenario.speed).items():
