@@ -71,6 +71,37 @@ def sparsity(mats) -> tuple[np.ndarray, np.ndarray]:
     return count, cols
 
 
+def coupling_groups(t_count, t_cols, t2_count, t2_cols, iface_comp, comp_start):
+    """The coordinates coupled through T0, T1, T2 in groups of 4 with the same first mode,
+    padded with -1, and per group the union of their coupled coordinates (T0|T1 and T2)
+    and the first mode of those. The step adds the four rank-one terms of a group in one
+    sweep over the modal matrix."""
+    ni = len(t_count)
+    start = np.asarray(comp_start)[np.asarray(iface_comp)]
+    coupled = [k for k in range(ni) if t_count[k] + t2_count[k] > 0]
+    groups = []
+    for s in sorted({int(start[k]) for k in coupled}):
+        members = [k for k in coupled if start[k] == s]
+        groups += [members[i:i + 4] for i in range(0, len(members), 4)]
+    n_grp = len(groups)
+    grp = np.full((n_grp, 4), -1, dtype=np.int64)
+    cols = np.zeros((n_grp, ni), dtype=np.int64)
+    count = np.zeros(n_grp, dtype=np.int64)
+    cols2 = np.zeros((n_grp, ni), dtype=np.int64)
+    count2 = np.zeros(n_grp, dtype=np.int64)
+    h0 = np.zeros(n_grp, dtype=np.int64)
+    for g, members in enumerate(groups):
+        grp[g, :len(members)] = members
+        u01 = sorted({int(t_cols[k, p]) for k in members for p in range(t_count[k])})
+        u2 = sorted({int(t2_cols[k, p]) for k in members for p in range(t2_count[k])})
+        cols[g, :len(u01)] = u01
+        count[g] = len(u01)
+        cols2[g, :len(u2)] = u2
+        count2[g] = len(u2)
+        h0[g] = min(int(start[l]) for l in u01 + u2)
+    return grp, cols, count, cols2, count2, h0
+
+
 def carbody_observation_rows(car, bogie_x: float) -> np.ndarray:
     """Rows mapping u'' to car-body accelerations: vertical at (centre, front bogie,
     rear bogie), then lateral at the same points (car-body centre of gravity height).
@@ -175,7 +206,11 @@ def build_kernel_model(
     per = [condense_car(car, nm, v) for car, v in zip(cars, speeds, strict=True)]
     stacked = {k: np.ascontiguousarray(np.stack([p[k] for p in per])) for k in per[0]}
     # the step loops only over the nonzeros of the (sparse) car matrices
-    t_count, t_cols = sparsity([stacked["T0"], stacked["T1"], stacked["T2"]])
+    t_count, t_cols = sparsity([stacked["T0"], stacked["T1"]])
+    t2_count, t2_cols = sparsity([stacked["T2"]])
+    iface_comp = np.asarray(cars[0].iface_component, dtype=np.int64)
+    grp, grp_cols, grp_count, grp_cols2, grp_count2, grp_h0 = coupling_groups(
+        t_count, t_cols, t2_count, t2_cols, iface_comp, comp_start)
     uu_count, uu_cols = sparsity([stacked["M"], stacked["C"]])
     uw_count, uw_cols = sparsity([stacked["K_uw"], stacked["C_uw"]])
     wu_count, wu_cols = sparsity([stacked["Q"], stacked["C_wu"]])
@@ -196,9 +231,13 @@ def build_kernel_model(
         comp_start=comp_start,
         t_count=t_count,
         t_cols=t_cols,
+        t2_count=t2_count,
+        t2_cols=t2_cols,
+        grp=grp, grp_cols=grp_cols, grp_count=grp_count, grp_cols2=grp_cols2,
+        grp_count2=grp_count2, grp_h0=grp_h0,
         uu_count=uu_count, uu_cols=uu_cols, uw_count=uw_count, uw_cols=uw_cols,
         wu_count=wu_count, wu_cols=wu_cols, ww_count=ww_count, ww_cols=ww_cols,
-        iface_comp=np.asarray(car0.iface_component, dtype=np.int64),
+        iface_comp=iface_comp,
         iface_off=np.asarray(car0.iface_offset, dtype=float),
         iface_irr=_irregular_coordinates(car0, plate_follows_track),
         car_off=np.asarray(car_offsets, dtype=float),

@@ -82,8 +82,18 @@ class KernelModel(NamedTuple):
     iface_comp: np.ndarray  # (ni,) int64 component code
     iface_off: np.ndarray  # (ni,) x offset from the car centre [m]
     iface_irr: np.ndarray  # (ni,) int64 1 where the rail irregularity applies
-    t_count: np.ndarray  # (ni,) int64 coordinates coupled to k through T0, T1, T2
+    t_count: np.ndarray  # (ni,) int64 coordinates coupled to k through T0, T1
     t_cols: np.ndarray  # (ni, ni) int64 their indices (first t_count[k] entries)
+    t2_count: np.ndarray  # (ni,) int64 coordinates coupled to k through T2 (a mass: diagonal)
+    t2_cols: np.ndarray  # (ni, ni) int64 their indices
+    # the coupled coordinates in groups of 4 that share their mode range (-1 pads a group);
+    # per group the union of the coordinates coupled to them through T0|T1 and through T2
+    grp: np.ndarray  # (n_grp, 4) int64
+    grp_cols: np.ndarray  # (n_grp, ni) int64 (first grp_count entries)
+    grp_count: np.ndarray  # (n_grp,) int64
+    grp_cols2: np.ndarray  # (n_grp, ni) int64 (first grp_count2 entries)
+    grp_count2: np.ndarray  # (n_grp,) int64
+    grp_h0: np.ndarray  # (n_grp,) int64 first mode of the coupled coordinates
     # nonzero patterns (count, columns per row) of M|C, K_uw|C_uw, Q|C_wu, K_ww|C_ww|M_ww
     uu_count: np.ndarray
     uu_cols: np.ndarray
@@ -154,11 +164,13 @@ class Workspace(NamedTuple):
     fc0: np.ndarray  # (B, n_cars, ni) interface force for q_{n+1} = 0 without LIM forces
     A: np.ndarray  # (B, n, n) coupled modal matrix, then its LU factors
     Hk: np.ndarray  # (B, n)
+    H4: np.ndarray  # (B, 4, n) T0 G + T1 G' + T2 G'' of a group of 4 coordinates
     q1: np.ndarray  # (B, n)
     u1: np.ndarray  # (B, n_cars, nf)
     w1: np.ndarray  # (B, n_cars, ni)
     gq: np.ndarray  # (B, n_cars, ni, 3) G q, G' q, G'' q
     fk: np.ndarray  # (B, ni)
+    wq: np.ndarray  # (B, 2, ni) w_q and w_q' of one car's coordinates (0 off the bridge)
 
 
 def make_workspace(B: int, n: int, n_cars: int, nf: int, ni: int) -> Workspace:
@@ -170,8 +182,8 @@ def make_workspace(B: int, n: int, n_cars: int, nf: int, ni: int) -> Workspace:
         wc=z((B, n_cars, ni, 3)), base_u=z((B, n_cars, nf)), hu_v=z((B, nf)), hu_a=z((B, nf)),
         fc=z((B, n_cars, ni)), ubar=z((B, n_cars, nf)), ubar0=z((B, n_cars, nf)),
         fc0=z((B, n_cars, ni)), A=z((B, n, n)),
-        Hk=z((B, n)), q1=z((B, n)), u1=z((B, n_cars, nf)), w1=z((B, n_cars, ni)),
-        gq=z((B, n_cars, ni, 3)), fk=z((B, ni)),
+        Hk=z((B, n)), H4=z((B, 4, n)), q1=z((B, n)), u1=z((B, n_cars, nf)), w1=z((B, n_cars, ni)),
+        gq=z((B, n_cars, ni, 3)), fk=z((B, ni)), wq=z((B, 2, ni)),
     )
 
 
@@ -204,6 +216,16 @@ class Layout(NamedTuple):
 # The helpers take arrays and scalars only. Passing the model or workspace tuples into a
 # helper makes numba count a reference to every array they hold at each call, which costs
 # more than the arithmetic of the step.
+#
+# Loops whose start is not a literal 0 run over unsigned indices (``_u``): numba then emits
+# no test for negative (wrap-around) indices, and LLVM vectorizes the element-wise loops.
+# The results are the same bit for bit.
+
+_u = np.uint64
+_U1 = np.uint64(1)
+_U2 = np.uint64(2)
+_U3 = np.uint64(3)
+_U4 = np.uint64(4)
 
 
 @njit(cache=True, inline="always")
@@ -218,7 +240,7 @@ def _shape_into(shape, elem_len, n_elem, x, comp, start, G, c, k):
     s = x - e * elem_len
     s2 = s * s
     n = shape.shape[3]
-    for j in range(start, n):
+    for j in range(_u(start), _u(n)):
         c0 = shape[e, comp, 0, j]
         c1 = shape[e, comp, 1, j]
         c2 = shape[e, comp, 2, j]
@@ -262,25 +284,26 @@ def _irr_at(irr, x0, dx, x, comp, v):
 
 
 # Dot products sum X[..., j] y[j] for j in [start, stop) over a row of a 2-D, 3-D or 4-D
-# array given by its leading indices (_dot_rows: row i of X with row r of Y) (indexing in place creates no views in the inner
-# loops), with four independent partial sums: a fixed summation order, reproducible bit
-# for bit, that does not wait on one add chain.
+# array given by its leading indices (_dot_rows: row i of X with row r of Y), with four
+# independent partial sums: a fixed summation order, reproducible bit for bit, that does not
+# wait on one add chain. Indexing in place creates no views in the inner loops.
 @njit(cache=True, inline="always")
 def _dot2(X, i, y, start, stop):
     s0 = 0.0
     s1 = 0.0
     s2 = 0.0
     s3 = 0.0
-    j = start
-    while j + 3 < stop:
+    j = _u(start)
+    end = _u(stop)
+    while j + _U3 < end:
         s0 += X[i, j] * y[j]
-        s1 += X[i, j + 1] * y[j + 1]
-        s2 += X[i, j + 2] * y[j + 2]
-        s3 += X[i, j + 3] * y[j + 3]
-        j += 4
-    while j < stop:
+        s1 += X[i, j + _U1] * y[j + _U1]
+        s2 += X[i, j + _U2] * y[j + _U2]
+        s3 += X[i, j + _U3] * y[j + _U3]
+        j += _U4
+    while j < end:
         s0 += X[i, j] * y[j]
-        j += 1
+        j += _U1
     return (s0 + s1) + (s2 + s3)
 
 
@@ -290,16 +313,17 @@ def _dot_rows(X, i, Y, r, stop):
     s1 = 0.0
     s2 = 0.0
     s3 = 0.0
-    j = 0
-    while j + 3 < stop:
+    j = _u(0)
+    end = _u(stop)
+    while j + _U3 < end:
         s0 += X[i, j] * Y[r, j]
-        s1 += X[i, j + 1] * Y[r, j + 1]
-        s2 += X[i, j + 2] * Y[r, j + 2]
-        s3 += X[i, j + 3] * Y[r, j + 3]
-        j += 4
-    while j < stop:
+        s1 += X[i, j + _U1] * Y[r, j + _U1]
+        s2 += X[i, j + _U2] * Y[r, j + _U2]
+        s3 += X[i, j + _U3] * Y[r, j + _U3]
+        j += _U4
+    while j < end:
         s0 += X[i, j] * Y[r, j]
-        j += 1
+        j += _U1
     return (s0 + s1) + (s2 + s3)
 
 
@@ -309,16 +333,17 @@ def _dot3(X, i0, i1, y, start, stop):
     s1 = 0.0
     s2 = 0.0
     s3 = 0.0
-    j = start
-    while j + 3 < stop:
+    j = _u(start)
+    end = _u(stop)
+    while j + _U3 < end:
         s0 += X[i0, i1, j] * y[j]
-        s1 += X[i0, i1, j + 1] * y[j + 1]
-        s2 += X[i0, i1, j + 2] * y[j + 2]
-        s3 += X[i0, i1, j + 3] * y[j + 3]
-        j += 4
-    while j < stop:
+        s1 += X[i0, i1, j + _U1] * y[j + _U1]
+        s2 += X[i0, i1, j + _U2] * y[j + _U2]
+        s3 += X[i0, i1, j + _U3] * y[j + _U3]
+        j += _U4
+    while j < end:
         s0 += X[i0, i1, j] * y[j]
-        j += 1
+        j += _U1
     return (s0 + s1) + (s2 + s3)
 
 
@@ -328,16 +353,17 @@ def _dot4(X, i0, i1, i2, y, start, stop):
     s1 = 0.0
     s2 = 0.0
     s3 = 0.0
-    j = start
-    while j + 3 < stop:
+    j = _u(start)
+    end = _u(stop)
+    while j + _U3 < end:
         s0 += X[i0, i1, i2, j] * y[j]
-        s1 += X[i0, i1, i2, j + 1] * y[j + 1]
-        s2 += X[i0, i1, i2, j + 2] * y[j + 2]
-        s3 += X[i0, i1, i2, j + 3] * y[j + 3]
-        j += 4
-    while j < stop:
+        s1 += X[i0, i1, i2, j + _U1] * y[j + _U1]
+        s2 += X[i0, i1, i2, j + _U2] * y[j + _U2]
+        s3 += X[i0, i1, i2, j + _U3] * y[j + _U3]
+        j += _U4
+    while j < end:
         s0 += X[i0, i1, i2, j] * y[j]
-        j += 1
+        j += _U1
     return (s0 + s1) + (s2 + s3)
 
 
@@ -352,7 +378,7 @@ def _lu_inplace(A, n):
         for i in range(k + 1, n):
             lik = A[i, k]
             if lik != 0.0:
-                for j in range(k + 1, n):
+                for j in range(_u(k + 1), _u(n)):
                     A[i, j] -= lik * A[k, j]
 
 
@@ -413,11 +439,13 @@ def _advance(m, st, ws, b, currents, act_cmd, n_sub, out, lay):
     fc0 = ws.fc0[b]
     A = ws.A[b]
     Hk = ws.Hk[b]
+    H4 = ws.H4[b]
     q1 = ws.q1[b]
     u1 = ws.u1[b]
     w1v = ws.w1[b]
     gq = ws.gq[b]
     fk = ws.fk[b]
+    wq = ws.wq[b]
     Kinv = m.Khat_inv[b]
     Mc = m.M[b]
     Cc = m.C[b]
@@ -513,30 +541,65 @@ def _advance(m, st, ws, b, currents, act_cmd, n_sub, out, lay):
                     A[i, j] = 0.0
                 A[i, i] = m.diag_a[i]
             for c in range(n_cars):
-                for k in range(ni):
-                    if not onb[c, k] or m.t_count[k] == 0:
+                for g in range(m.grp.shape[0]):
+                    # A += sum over the group's coordinates k on the bridge of G_k H_k^T,
+                    # H_k = sum_l T0[k,l] G_l + T1[k,l] G'_l + T2[k,l] G''_l, four at a time
+                    k0 = m.grp[g, 0]
+                    k1 = m.grp[g, 1]
+                    k2 = m.grp[g, 2]
+                    k3 = m.grp[g, 3]
+                    o0 = k0 >= 0 and onb[c, k0] != 0
+                    o1 = k1 >= 0 and onb[c, k1] != 0
+                    o2 = k2 >= 0 and onb[c, k2] != 0
+                    o3 = k3 >= 0 and onb[c, k3] != 0
+                    if not (o0 or o1 or o2 or o3):
                         continue
-                    # H_k = sum_l T0[k,l] G_l + T1[k,l] G'_l + T2[k,l] G''_l over coupled l
-                    h0 = n
-                    for p in range(m.t_count[k]):
-                        l = m.t_cols[k, p]
-                        if onb[c, l]:
-                            h0 = min(h0, comp_start[iface_comp[l]])
-                    for j in range(h0, n):
-                        Hk[j] = 0.0
-                    for p in range(m.t_count[k]):
-                        l = m.t_cols[k, p]
+                    h0 = m.grp_h0[g]
+                    for r in range(4):
+                        for j in range(_u(h0), _u(n)):
+                            H4[r, j] = 0.0
+                    for p in range(m.grp_count[g]):
+                        l = m.grp_cols[g, p]
                         if not onb[c, l]:
                             continue
-                        t0 = T0[k, l]
-                        t1_ = T1[k, l]
-                        t2 = T2[k, l]
-                        for j in range(comp_start[iface_comp[l]], n):
-                            Hk[j] += t0 * G[c, l, 0, j] + t1_ * G[c, l, 1, j] + t2 * G[c, l, 2, j]
-                    for i in range(comp_start[iface_comp[k]], n):
-                        gi = G[c, k, 0, i]
-                        for j in range(h0, n):
-                            A[i, j] += gi * Hk[j]
+                        e0 = T0[k0, l] if o0 else 0.0
+                        e1 = T0[k1, l] if o1 else 0.0
+                        e2 = T0[k2, l] if o2 else 0.0
+                        e3 = T0[k3, l] if o3 else 0.0
+                        f0 = T1[k0, l] if o0 else 0.0
+                        f1 = T1[k1, l] if o1 else 0.0
+                        f2 = T1[k2, l] if o2 else 0.0
+                        f3 = T1[k3, l] if o3 else 0.0
+                        for j in range(_u(comp_start[iface_comp[l]]), _u(n)):
+                            x0 = G[c, l, 0, j]
+                            x1 = G[c, l, 1, j]
+                            H4[0, j] += e0 * x0 + f0 * x1
+                            H4[1, j] += e1 * x0 + f1 * x1
+                            H4[2, j] += e2 * x0 + f2 * x1
+                            H4[3, j] += e3 * x0 + f3 * x1
+                    for p in range(m.grp_count2[g]):
+                        l = m.grp_cols2[g, p]
+                        if not onb[c, l]:
+                            continue
+                        e0 = T2[k0, l] if o0 else 0.0
+                        e1 = T2[k1, l] if o1 else 0.0
+                        e2 = T2[k2, l] if o2 else 0.0
+                        e3 = T2[k3, l] if o3 else 0.0
+                        for j in range(_u(comp_start[iface_comp[l]]), _u(n)):
+                            x2 = G[c, l, 2, j]
+                            H4[0, j] += e0 * x2
+                            H4[1, j] += e1 * x2
+                            H4[2, j] += e2 * x2
+                            H4[3, j] += e3 * x2
+                    i0 = comp_start[iface_comp[max(max(k0, k1), max(k2, k3))]]
+                    for i in range(_u(i0), _u(n)):
+                        g0 = G[c, k0, 0, i] if o0 else 0.0
+                        g1 = G[c, k1, 0, i] if o1 else 0.0
+                        g2 = G[c, k2, 0, i] if o2 else 0.0
+                        g3 = G[c, k3, 0, i] if o3 else 0.0
+                        for j in range(_u(h0), _u(n)):
+                            A[i, j] += (g0 * H4[0, j] + g1 * H4[1, j]) + (g2 * H4[2, j]
+                                                                        + g3 * H4[3, j])
             _lu_inplace(A, n)
 
         # fixed-point iteration on the LIM forces (matrix fixed, right-hand side changes);
@@ -572,7 +635,7 @@ def _advance(m, st, ws, b, currents, act_cmd, n_sub, out, lay):
                     for k in range(ni):
                         if onb[c, k]:
                             f = fc[c, k]
-                            for j in range(comp_start[iface_comp[k]], n):
+                            for j in range(_u(comp_start[iface_comp[k]]), _u(n)):
                                 q1[j] += G[c, k, 0, j] * f
                 if n_on_total > 0:
                     _lu_solve(A, n, q1)
@@ -585,29 +648,34 @@ def _advance(m, st, ws, b, currents, act_cmd, n_sub, out, lay):
             for c in range(n_cars):
                 # interface displacements w = G q + wc and the car DOF for the solution
                 # q1: in the iteration only what the LIM forces need (the motor DOF, G q and
-                # G' q), in the final pass also G'' q and every DOF
+                # G' q), in the final pass (same q1) G'' q and every DOF
                 for k in range(ni):
                     if onb[c, k]:
                         j0 = comp_start[iface_comp[k]]
-                        gq[c, k, 0] = _dot4(G, c, k, 0, q1, j0, n)
-                        gq[c, k, 1] = _dot4(G, c, k, 1, q1, j0, n)
                         if final:
                             gq[c, k, 2] = _dot4(G, c, k, 2, q1, j0, n)
-                    else:
+                        else:
+                            gq[c, k, 0] = _dot4(G, c, k, 0, q1, j0, n)
+                            gq[c, k, 1] = _dot4(G, c, k, 1, q1, j0, n)
+                    elif not final:
                         gq[c, k, 0] = 0.0
                         gq[c, k, 1] = 0.0
                         gq[c, k, 2] = 0.0
-                    w1v[c, k] = gq[c, k, 0] + wc[c, k, 0]
+                    if not final:
+                        w1v[c, k] = gq[c, k, 0] + wc[c, k, 0]
+                    if onb[c, k]:
+                        wq[0, k] = gq[c, k, 0]
+                        wq[1, k] = a1 * gq[c, k, 0] + v * gq[c, k, 1]
+                    else:
+                        wq[0, k] = 0.0
+                        wq[1, k] = 0.0
                 n_dof = nf if final else 3 * nm
                 for d in range(n_dof):
                     i = d if final else motor_dofs[d // 3, d % 3]
-                    # u_i = ubar_i - P_K w_q - P_C w_q' over the coordinates on the bridge
+                    # u_i = ubar_i - P_K w_q - P_C w_q'
                     acc = ubar[c, i]
                     for k in range(ni):
-                        if onb[c, k]:
-                            wq0 = gq[c, k, 0]
-                            wq1 = a1 * wq0 + v * gq[c, k, 1]
-                            acc -= P_K[i, k] * wq0 + P_C[i, k] * wq1
+                        acc -= P_K[i, k] * wq[0, k] + P_C[i, k] * wq[1, k]
                     u1[c, i] = acc
                 if final:
                     continue
@@ -690,7 +758,7 @@ def _advance(m, st, ws, b, currents, act_cmd, n_sub, out, lay):
             for k in range(ni):
                 if onb[c, k]:
                     f = f_static[k]
-                    for j in range(comp_start[iface_comp[k]], n):
+                    for j in range(_u(comp_start[iface_comp[k]]), _u(n)):
                         qs[j] += G[c, k, 0, j] * f
         for s in range(n_spans):
             for d in range(2):
@@ -718,8 +786,11 @@ def _advance(m, st, ws, b, currents, act_cmd, n_sub, out, lay):
                 for p in range(m.t_count[k]):
                     l = m.t_cols[k, p]
                     if onb[c, l]:
-                        acc -= (T0[k, l] * gq[c, l, 0] + T1[k, l] * gq[c, l, 1]
-                                + T2[k, l] * gq[c, l, 2])
+                        acc -= T0[k, l] * gq[c, l, 0] + T1[k, l] * gq[c, l, 1]
+                for p in range(m.t2_count[k]):
+                    l = m.t2_cols[k, p]
+                    if onb[c, l]:
+                        acc -= T2[k, l] * gq[c, l, 2]
                 fk[k] = acc
             for w in range(nws):
                 # a negative index marks a coordinate the vehicle does not have
