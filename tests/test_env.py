@@ -134,6 +134,36 @@ def test_reward_is_minus_the_weighted_sum_of_its_terms():
         assert all(info[f"reward_{k}"] >= 0.0 for k in TERMS)
 
 
+@pytest.mark.parametrize("observation", ["sensors", "full"])
+def test_one_call_step_equals_the_step_by_step_path(observation):
+    """The compiled one-call control step (``PassageBatch.step``) against its twin, the
+    separate calls it stands for (controls, physics steps, evaluation, observation):
+    equal bit for bit, with random actions of every kind, to the end of the passage."""
+    from limenv.env.engine import PassageBatch
+
+    fused, twin = (gym.make(ID, control="both", observation=observation, **SHORT).unwrapped
+                   for _ in range(2))
+    rng = np.random.default_rng(3)
+    for env in (fused, twin):
+        env.reset(seed=5)
+    e1, e2 = fused._engine, twin._engine
+    for _ in range(fused.episode_steps):
+        a = rng.uniform(-1.2, 1.2, (1, e1.n_action)).clip(-1, 1)
+        got = e1.step(a)
+        if e2.n_phys[0] - e2.taken[0] < e2.substeps:
+            want = PassageBatch.step(e2, a)  # the short last step takes the same path
+        else:
+            e2.set_controls(a)
+            e2.advance()
+            want = (*e2.evaluate_arrays(a), e2.observe())
+        for x, y in zip(got, want, strict=True):
+            np.testing.assert_array_equal(x, y)
+        np.testing.assert_array_equal(e1.rows, e2.rows)
+        if got[3][0] or got[4][0]:
+            break
+    assert got[4][0]  # truncated at the end of the passage
+
+
 def test_truncation_at_the_end_of_the_passage_matches_the_time_limit():
     env = gym.make(ID)  # paper passage: the TimeLimit and the passage end coincide
     env.reset(seed=0)

@@ -126,7 +126,9 @@ def test_episodes_get_numbered_files(tmp_path, monkeypatch):
 
 
 def test_exception_in_the_loop_keeps_what_was_written(tmp_path, monkeypatch):
-    """Periodic writes are on disk while the loop runs; the rest when the recorder goes."""
+    """Periodic writes reach the disk while the loop runs (the writer thread sends each one
+    as it is handed over; ``wait`` returns when it is there); the rest when the recorder
+    goes."""
     monkeypatch.delenv(ENV_VAR, raising=False)
     env = RerunRecorder(_make(), tmp_path / "rec", flush_steps=4)
     zero = np.zeros(env.action_space.shape, dtype=np.float32)
@@ -137,6 +139,7 @@ def test_exception_in_the_loop_keeps_what_was_written(tmp_path, monkeypatch):
             if k == 9:
                 raise RuntimeError("interrupted")
     path = tmp_path / "rec" / "episode-00000.rrd"
+    env.recorder.wait()
     steps, _ = read_series(path, "/env/reward", timeline="env_step")
     np.testing.assert_array_equal(steps, np.arange(1, 9))  # two writes of 4 steps
     assert read_series(path, "/metrics/gap")[1].shape[0] == 80  # 10 physics steps each

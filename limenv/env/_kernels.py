@@ -9,6 +9,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from limenv.sim.kernel import _advance
+
 # columns of the evaluation output
 FIELDS = ("carbody_acc", "gap", "qp", "qp_max", "dpp_max", "gap_min", "gap_max",
           "deck_vertical_displacement", "deck_vertical_acceleration",
@@ -104,19 +106,24 @@ def evaluate_steps(rows, done, cols, ref, cap, dpp_failure, out):
         o[16] = 0.0 if dpp_max < dpp_failure else 1.0
 
 
+@njit(cache=True, inline="always")
+def _bounded(x, bound):
+    """x clipped to [-bound, bound]; NaN -> 0."""
+    if np.isnan(x):
+        return 0.0
+    if x > bound:
+        return bound
+    if x < -bound:
+        return -bound
+    return x
+
+
 @njit(cache=True)
 def gather_observation(src, index, offset, scale, bound, out):
     """out[b, i] = clip((src[b, index[i]] - offset[i]) * scale[i], -bound, bound); NaN -> 0."""
     for b in range(src.shape[0]):
         for i in range(index.shape[0]):
-            x = (src[b, index[i]] - offset[i]) * scale[i]
-            if np.isnan(x):
-                x = 0.0
-            elif x > bound:
-                x = bound
-            elif x < -bound:
-                x = -bound
-            out[b, i] = x
+            out[b, i] = _bounded((src[b, index[i]] - offset[i]) * scale[i], bound)
 
 
 @njit(cache=True)
@@ -145,3 +152,73 @@ def close_steps(out, actions, status, taken, n_phys, steps, substeps, max_steps,
         terminated[b] = term
         truncated[b] = (not term) and (taken[b] >= n_phys[b]
                                        or (max_steps >= 0 and steps[b] >= max_steps))
+
+
+@njit(cache=True)
+def scan_actions(a):
+    """0 when every entry of ``a`` (2-D) lies in [-1, 1], 1 when some finite ones lie
+    outside, 2 when one is NaN or infinite."""
+    code = 0
+    for i in range(a.shape[0]):
+        for j in range(a.shape[1]):
+            x = a[i, j]
+            if not np.isfinite(x):
+                return 2
+            if x > 1.0 or x < -1.0:
+                code = 1
+    return code
+
+
+@njit(cache=True, inline="always")
+def _source_value(b, i, off, last_row, u, ud, udd, f_act, currents, q, qd, speed):
+    """Element ``i`` of passage ``b``'s source vector (``observation.source_vector``) read
+    from the arrays it is made of; ``off``: the block offsets in ``SourceLayout`` order."""
+    if i < off[1]:
+        return last_row[b, i]
+    for blk, arr in ((1, u), (2, ud), (3, udd)):
+        if i < off[blk + 1]:
+            k = i - off[blk]
+            return arr[b, k // arr.shape[2], k % arr.shape[2]]
+    if i < off[5]:
+        k = i - off[4]
+        return f_act[b, k // f_act.shape[2], k % f_act.shape[2]]
+    if i < off[6]:
+        return currents[b, i - off[5]]
+    if i < off[7]:
+        return q[b, i - off[6]]
+    if i < off[8]:
+        return qd[b, i - off[7]]
+    return speed[b]
+
+
+@njit(cache=True, nogil=True)
+def step_passages(m, st, ws, currents, forces, substeps, rows, lay, done, actions, act_limits,
+                  current_delta, n_susp, n_motor, taken, steps, last_row, cols, ref, cap,
+                  dpp_failure, ev_out, status_out, n_phys, max_steps, weights, reward,
+                  terminated, truncated, src_off, obs_index, obs_offset, obs_scale, bound,
+                  obs_out):
+    """One control step of every passage of a batch in one call, each with at least
+    ``substeps`` physics steps left: the controls from the actions, the physics steps
+    (``limenv.sim.kernel``), then as ``PassageBatch`` does it step by step: the evaluation
+    (``evaluate_steps``, ``close_steps``) and the observation (``gather_observation`` of the
+    source vector)."""
+    B = st.q.shape[0]
+    for b in range(B):
+        for j in range(n_susp):
+            forces[b, j] = actions[b, j] * act_limits[j]
+        for j in range(n_motor):
+            currents[b, j] = 1.0 + current_delta * actions[b, n_susp + j]
+        done[b] = _advance(m, st, ws, b, currents[b], forces[b], substeps, rows[b], lay)
+        for j in range(rows.shape[2]):
+            last_row[b, j] = rows[b, done[b] - 1, j]
+        taken[b] += done[b]
+        steps[b] += 1
+        status_out[b] = st.status[b]
+    evaluate_steps(rows, done, cols, ref, cap, dpp_failure, ev_out)
+    close_steps(ev_out, actions, status_out, taken, n_phys, steps, substeps, max_steps, weights,
+                reward, terminated, truncated)
+    for b in range(B):
+        for i in range(obs_index.shape[0]):
+            x = _source_value(b, obs_index[i], src_off, last_row, st.u, st.ud, st.udd,
+                              st.f_act, currents, st.q, st.qd, m.speed)
+            obs_out[b, i] = _bounded((x - obs_offset[i]) * obs_scale[i], bound)

@@ -7,45 +7,62 @@ import os
 import numpy as np
 from gymnasium import Env, spaces
 
+from limenv.compiled import FastCall
+from limenv.env._kernels import FIELDS, scan_actions
 from limenv.env.config import EnvConfig
 from limenv.env.engine import PassageBatch, check_options
 from limenv.env.observation import OBS_BOUND
 from limenv.env.reward import COSTS, SIGNALS, TERMS
 from limenv.sim import Results
 
+_scan_actions = FastCall(scan_actions)
+
 
 def check_actions(action, shape: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
     """Actions as float64 clipped to [-1, 1] and the number of clipped entries per row.
 
     Raises ValueError for a wrong shape or non-finite entries."""
-    try:
-        a = np.asarray(action, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ValueError(f"action must be an array of floats of shape {shape}, "
-                         f"got {action!r}") from None
-    if a.shape != shape:
-        raise ValueError(f"action must have shape {shape}, got {a.shape}")
+    if type(action) is np.ndarray and action.shape == shape:
+        a = action.astype(np.float64, order="C")  # the common case: a fresh C array
+    else:
+        try:
+            a = np.ascontiguousarray(action, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ValueError(f"action must be an array of floats of shape {shape}, "
+                             f"got {action!r}") from None
+        if a.shape != shape:
+            raise ValueError(f"action must have shape {shape}, got {a.shape}")
     a2 = a.reshape(-1, shape[-1])
-    if a2.size == 0 or np.abs(a2).max() <= 1.0:  # the common case: nothing to clip
+    code = _scan_actions(a2) if a2.size else 0
+    if code == 0:  # nothing to clip
         return a2, np.zeros(a2.shape[0], dtype=np.int64)
-    if not np.isfinite(a2).all():
+    if code == 2:
         raise ValueError(f"action must be finite, got {a!r}")
     clipped = (np.abs(a2) > 1.0).sum(axis=1)
     return np.clip(a2, -1.0, 1.0), clipped
 
 
-def info_dict(ev: dict, b: int, clipped: int) -> dict:
-    """The info dict of passage ``b`` from the evaluated arrays (fresh plain Python values)."""
-    info = {f"reward_{k}": float(ev[k][b]) for k in TERMS}
-    info["cost"] = float(ev["cost"][b])
-    info["costs"] = {k: float(ev[f"cost_{k}"][b]) for k in COSTS}
-    for k in SIGNALS:
-        info[k] = float(ev[k][b])
+# (info key, column of the evaluation output) of the info dict
+_TERM_COLUMNS = tuple((f"reward_{k}", FIELDS.index(k)) for k in TERMS)
+_COST_COLUMNS = tuple((k, FIELDS.index(f"cost_{k}")) for k in COSTS)
+_SIGNAL_COLUMNS = tuple((k, FIELDS.index(k)) for k in SIGNALS)
+_COST = FIELDS.index("cost")
+
+
+def info_from_row(row: list, status: int, t: float, x_front: float, speed_kmh: float,
+                  clipped: int) -> dict:
+    """The info dict of one passage (fresh plain Python values) from its row of the
+    evaluation output (``tolist()``) and its status, time, position and speed."""
+    info = {k: row[i] for k, i in _TERM_COLUMNS}
+    info["cost"] = row[_COST]
+    info["costs"] = {k: row[i] for k, i in _COST_COLUMNS}
+    for k, i in _SIGNAL_COLUMNS:
+        info[k] = row[i]
     info["action_clipped"] = int(clipped)
-    info["status"] = int(ev["status"][b])
-    info["t"] = float(ev["t"][b])
-    info["x_front"] = float(ev["x_front"][b])
-    info["speed_kmh"] = float(ev["speed_kmh"][b])
+    info["status"] = int(status)
+    info["t"] = t
+    info["x_front"] = x_front
+    info["speed_kmh"] = speed_kmh
     return info
 
 
@@ -244,13 +261,15 @@ class LimBridgeEnv(Env):
             raise RuntimeError("the episode is over: call reset() before step()")
         a, clipped = check_actions(action, self.action_space.shape)
         e = self._engine
-        e.set_controls(a)
-        e.advance()
-        reward, ev, terminated, truncated = e.evaluate(a)
+        reward, out, status, terminated, truncated, obs = e.step(a)
         self.last_outputs = e.rows[0, :e.done[0]].copy()
         term, trunc = bool(terminated[0]), bool(truncated[0])
         self._over = term or trunc
-        obs, rew, info = e.observe()[0], float(reward[0]), info_dict(ev, 0, int(clipped[0]))
+        lay = self.batch.layout
+        last = e.last_row[0]
+        info = info_from_row(out[0].tolist(), status[0], float(last[lay.t]),
+                             float(last[lay.x_front]), float(e.speed_kmh[0]), clipped[0])
+        obs, rew = obs[0], float(reward[0])
         if self._recorder is not None:
             self._recorder.on_step(self, a, obs, rew, term, trunc, info)
         return obs, rew, term, trunc, info

@@ -11,14 +11,17 @@ from dataclasses import replace
 
 import numpy as np
 
-from limenv.env._kernels import FIELDS, close_steps
+from limenv.compiled import FastCall
+from limenv.env._kernels import FIELDS, close_steps, step_passages
 from limenv.env.config import EnvConfig, _band, _load_cases, _speed_range, check_irregularity
-from limenv.env.observation import ObservationMap, source_vector
-from limenv.env.reward import TERMS, StepEvaluator, max_step_cost
+from limenv.env.observation import OBS_BOUND, ObservationMap, source_vector
+from limenv.env.reward import DPP_FAILURE, TERM_CAP, TERMS, StepEvaluator, max_step_cost
 from limenv.sim import BatchSimulator
 from limenv.sim.kernel import STATUS_OK
 
 RESET_OPTIONS = ("speed_kmh", "load", "irregularity", "band")
+_close_steps = FastCall(close_steps)
+_step_passages = FastCall(step_passages)
 _STATE_FIELDS = ("q", "qd", "qdd", "u", "ud", "udd", "t", "f_act", "lim_u", "lim_w", "status")
 
 
@@ -65,6 +68,10 @@ class PassageBatch:
         self.n_motor = sim.n_motors if cfg.controls_motors else 0
         self.n_action = self.n_susp + self.n_motor
         self.obs_map = ObservationMap(sim, cfg, self.act_limits)
+        src = self.obs_map.src.offset
+        self._src_off = np.array([src[k] for k in ("row", "u", "ud", "udd", "f_act", "current",
+                                                   "q", "qd", "speed")], dtype=np.int64)
+        self._current_delta = float(cfg.current_delta)
         self.evaluator = StepEvaluator(sim, cfg)
         self.weights = {"carbody_acc": cfg.w_carbody_acc, "gap": cfg.w_gap, "qp": cfg.w_qp,
                         "effort": cfg.w_effort,
@@ -152,7 +159,7 @@ class PassageBatch:
         passage whose end comes first (the others go on; the finished one is held)."""
         R = self.substeps
         remaining = self.n_phys - self.taken
-        if remaining.min() >= R:
+        if (remaining[0] if self.size == 1 else remaining.min()) >= R:
             _, self.done[:] = self.sim.step(R, self.currents, self.forces, out=self.rows)
         else:
             target = np.minimum(R, remaining)
@@ -174,7 +181,7 @@ class PassageBatch:
                 if finished.all():
                     break
             self.done[:] = done
-        if self.done.min() == R:
+        if (self.done[0] if self.size == 1 else self.done.min()) == R:
             self.last_row[:] = self.rows[:, R - 1]
         else:
             self.last_row[:] = self.rows[np.arange(self.size), self.done - 1]
@@ -185,22 +192,63 @@ class PassageBatch:
         src = source_vector(self.last_row, self.sim.state, self.currents, self.sim.model.speed)
         return self.obs_map(src)
 
-    def evaluate(self, actions: np.ndarray) -> tuple[np.ndarray, dict, np.ndarray, np.ndarray]:
-        """Reward (B,), info arrays, terminated (B,), truncated (B,) of the step just taken."""
+    def evaluate_arrays(self, actions: np.ndarray):
+        """Reward (B,), evaluation output (B, len(FIELDS)), status (B,), terminated (B,)
+        and truncated (B,) of the step just taken."""
         out = self.evaluator(self.rows, self.done)
         B = self.size
         reward = np.empty(B)
         terminated = np.empty(B, dtype=bool)
         truncated = np.empty(B, dtype=bool)
         status = self.sim.state.status.copy()
-        close_steps(out, actions, status, self.taken, self.n_phys, self.steps, self.substeps,
-                    self._max_steps, self._weight_array, reward, terminated, truncated)
+        _close_steps(out, actions, status, self.taken, self.n_phys, self.steps, self.substeps,
+                     self._max_steps, self._weight_array, reward, terminated, truncated)
+        return reward, out, status, terminated, truncated
+
+    def evaluate(self, actions: np.ndarray) -> tuple[np.ndarray, dict, np.ndarray, np.ndarray]:
+        """Reward (B,), info arrays, terminated (B,), truncated (B,) of the step just taken."""
+        reward, out, status, terminated, truncated = self.evaluate_arrays(actions)
+        return reward, self.info_arrays(out, status), terminated, truncated
+
+    def info_arrays(self, out: np.ndarray, status: np.ndarray) -> dict:
+        """The evaluation output as named arrays, with status, time, position and speed."""
         ev = {k: out[:, i] for i, k in enumerate(FIELDS)}
         ev["status"] = status
         ev["t"] = self.last_row[:, self.sim.layout.t].copy()
         ev["x_front"] = self.last_row[:, self.sim.layout.x_front].copy()
         ev["speed_kmh"] = self.speed_kmh.copy()
-        return reward, ev, terminated, truncated
+        return ev
+
+    def step(self, actions: np.ndarray):
+        """One control step with ``actions`` (B, n_action) in [-1, 1], as ``set_controls``,
+        ``advance``, ``evaluate_arrays`` and ``observe`` in turn. Returns reward, evaluation
+        output, status, terminated, truncated and the observations.
+
+        While every passage has a whole control step left (the common case) and the batch
+        is stepped serially, all of it runs in one compiled call (``step_passages``)."""
+        R = self.substeps
+        remaining = self.n_phys - self.taken
+        if self.sim.parallel or (remaining[0] if self.size == 1 else remaining.min()) < R:
+            self.set_controls(actions)
+            self.advance()
+            reward, out, status, terminated, truncated = self.evaluate_arrays(actions)
+            return reward, out, status, terminated, truncated, self.observe()
+        B = self.size
+        sim = self.sim
+        out = np.zeros((B, len(FIELDS)))
+        reward = np.empty(B)
+        terminated = np.empty(B, dtype=bool)
+        truncated = np.empty(B, dtype=bool)
+        status = np.empty(B, dtype=np.int64)
+        obs = np.empty((B, self.obs_map.size), dtype=np.float32)
+        ev, om = self.evaluator, self.obs_map
+        _step_passages(sim.model, sim.state, sim.ws, self.currents, self.forces, R, self.rows,
+                       sim.layout, self.done, actions, self.act_limits, self._current_delta,
+                       self.n_susp, self.n_motor, self.taken, self.steps, self.last_row,
+                       ev.cols, ev.ref, TERM_CAP, DPP_FAILURE, out, status, self.n_phys,
+                       self._max_steps, self._weight_array, reward, terminated, truncated,
+                       self._src_off, om.index, om.offset, om.scale, OBS_BOUND, obs)
+        return reward, out, status, terminated, truncated, obs
 
     def reset_info(self, b: int) -> dict:
         return {"t": 0.0, "x_front": float(self.sim.x_front0),

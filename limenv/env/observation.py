@@ -11,7 +11,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from limenv.compiled import FastCall
 from limenv.env._kernels import gather_observation
+
+_gather_observation = FastCall(gather_observation)
 
 OBS_BOUND = 10.0  # bound of every scaled observation entry [-]
 
@@ -141,5 +144,5 @@ class ObservationMap:
     def __call__(self, src: np.ndarray) -> np.ndarray:
         """(B, size) float32 observations from (B, source size) source vectors."""
         out = np.empty((src.shape[0], self.index.size), dtype=np.float32)
-        gather_observation(src, self.index, self.offset, self.scale, OBS_BOUND, out)
+        _gather_observation(src, self.index, self.offset, self.scale, OBS_BOUND, out)
         return out

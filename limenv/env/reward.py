@@ -11,7 +11,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from limenv.compiled import FastCall
 from limenv.env._kernels import FIELDS, evaluate_steps
+
+_evaluate_steps = FastCall(evaluate_steps)
 
 TERMS = ("carbody_acc", "gap", "qp", "effort", "failure")
 TERM_CAP = 10.0  # cap of a scaled signal in a reward term [-]
@@ -53,5 +56,5 @@ class StepEvaluator:
         """(B, len(FIELDS)) terms, signals and costs from rows (B, R, width) with
         ``done[b]`` valid leading rows (effort and failure are filled by ``close_steps``)."""
         out = np.zeros((rows.shape[0], len(FIELDS)))
-        evaluate_steps(rows, done, self.cols, self.ref, TERM_CAP, DPP_FAILURE, out)
+        _evaluate_steps(rows, done, self.cols, self.ref, TERM_CAP, DPP_FAILURE, out)
         return out

@@ -133,12 +133,10 @@ class LimBridgeVectorEnv(VectorEnv):
                                f"{np.flatnonzero(pending).tolist()} are done: reset them first")
         else:
             stepped = np.ones(self.num_envs, dtype=bool)
-        e.set_controls(a)
-        e.advance()
-        reward, ev, terminated, truncated = e.evaluate(a)
+        reward, out, status, terminated, truncated, obs = e.step(a)
+        ev = e.info_arrays(out, status)
         ev["action_clipped"] = clipped
         finished = terminated | truncated
-        obs = e.observe()
         infos: dict = {}
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
             for b in np.flatnonzero(pending):

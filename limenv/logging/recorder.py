@@ -17,8 +17,12 @@ also every physics step's signals under ``/metrics`` (``signals`` as in
 
 The data are buffered and sent as columns every ``flush_steps`` control steps and at the
 episode's end, ``close()``, an exception raised by ``step``/``reset`` and interpreter exit,
-so an interrupted episode leaves a readable file with what was sent. Logging reads the
-environment's outputs only (copies), so the simulation is the same with or without it.
+so an interrupted episode leaves a readable file with what was sent. A writer process
+(``limenv.logging.writer``) builds the columns and writes the files on another core, so
+the stepping thread only copies each step's data (``EpisodeRecorder.wait()`` returns when
+all is on disk; ``close()`` and the exception and exit paths wait for it; the writer also
+finishes its files when the recording process dies). Logging reads the environment's
+outputs only (copies), so the simulation is the same with or without it.
 
 ``LIMENV_RERUN=0`` (or ``off``, ``false``, ``no``) in the environment turns recording off:
 no file is written and the wrapper only passes calls through.
@@ -27,24 +31,24 @@ no file is written and the wrapper only passes calls through.
 from __future__ import annotations
 
 import atexit
+import operator
 import os
 import weakref
 from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
-import rerun as rr
 
 from limenv import validation as v
 from limenv.logging import recording as R
 from limenv.logging import scene
-from limenv.sim.results import Results
+from limenv.logging.writer import RecordingWriter
+from limenv.sim.results import SIGNAL_DOC
 
 ENV_VAR = "LIMENV_RERUN"
 OFF_VALUES = ("0", "off", "false", "no")
 DEFAULT_DIR = "logs/rerun"
 DEFAULT_FLUSH_STEPS = 1000  # control steps between two partial writes (10 s at 100 Hz)
-ENV_PANES = (("reward_terms", "/env/reward_terms"), ("action", "/env/action"))
 
 
 def recording_enabled() -> bool:
@@ -53,6 +57,47 @@ def recording_enabled() -> bool:
 
 
 _NUMERIC = (bool, int, float, np.bool_, np.integer, np.floating)
+
+
+class _InfoColumns:
+    """Numeric ``info`` entries as rows in a fixed column order (the keys of the first two
+    dicts seen, the reset's and the first step's: top-level entries, then those of nested
+    dicts as ``<key>/<sub>``), read with one ``itemgetter`` call per dict; a dict that lacks
+    a key gives NaN there."""
+
+    def __init__(self, *infos: dict):
+        keys: set[str] = set()
+        for info in infos:
+            keys.update(_flat_info(info))
+        top = sorted(k for k in keys if "/" not in k)
+        nested: dict[str, list[str]] = {}
+        for k in sorted(k for k in keys if "/" in k):
+            head, _, sub = k.partition("/")
+            if "/" in sub:  # deeper nesting: the general path below
+                top, nested = [], {}
+                break
+            nested.setdefault(head, []).append(sub)
+        self.keys = sorted(keys) if not top and not nested else (
+            top + [f"{h}/{s}" for h, subs in nested.items() for s in subs])
+        self._top = operator.itemgetter(*top) if top else None
+        self._n_top = len(top)
+        self._nested = [(h, operator.itemgetter(*subs), len(subs)) for h, subs in nested.items()]
+
+    def row(self, info: dict) -> tuple:
+        if self._top is None and not self._nested:
+            flat = _flat_info(info)
+            return tuple(flat.get(k, np.nan) for k in self.keys)
+        try:
+            out = self._top(info) if self._top is not None else ()
+            if self._n_top == 1:
+                out = (out,)
+            for head, get, n in self._nested:
+                vals = get(info[head])
+                out += (vals,) if n == 1 else vals
+            return out
+        except (KeyError, TypeError):
+            flat = _flat_info(info)
+            return tuple(flat.get(k, np.nan) for k in self.keys)
 
 
 def _flat_info(info: dict, prefix: str = "") -> dict[str, float]:
@@ -69,8 +114,26 @@ def _flat_info(info: dict, prefix: str = "") -> dict[str, float]:
     return out
 
 
+class _Episode:
+    """The buffers of the episode being recorded (filled by the stepping thread)."""
+
+    def __init__(self, number: int, base, reset_info: dict):
+        self.number = number
+        self.base = base  # the unwrapped environment
+        self.env_step = 0
+        self.reset_info = reset_info
+        self.info: _InfoColumns | None = None  # the info columns, fixed at the first step
+        self.ctrl: list[tuple] = []
+        self.rows: list[np.ndarray] = []
+
+
 class EpisodeRecorder:
-    """Buffers episodes of an environment and writes each to its own recording."""
+    """Buffers episodes of an environment and writes each to its own recording.
+
+    The stepping thread only copies each step's data into the episode's buffers; a writer
+    process (``limenv.logging.writer``) builds the rerun columns and writes the files on
+    another core. ``wait()`` returns when everything handed over is on disk; ``close()``,
+    an exception raised by ``step``/``reset`` and interpreter exit wait for it."""
 
     def __init__(self, path_or_dir: str | Path = DEFAULT_DIR, *,
                  magnify: float = R.DEFAULT_MAGNIFY, scene_rate: float = R.DEFAULT_SCENE_RATE,
@@ -79,6 +142,11 @@ class EpisodeRecorder:
         self.magnify = v.positive("magnify", magnify)
         self.scene_rate = v.positive("scene_rate", scene_rate)
         self.flush_steps = v.integer("flush_steps", flush_steps, 1)
+        if signals is not None and signals != "all":
+            unknown = sorted(set(signals) - set(SIGNAL_DOC))
+            if unknown:  # checked here: the writer process would report it only later
+                raise ValueError(f"signals must be names of {', '.join(SIGNAL_DOC)} or 'all'; "
+                                 f"got unknown {', '.join(unknown)}")
         target = Path(path_or_dir)
         if target.suffix == ".rrd":
             self.directory, self.stem = target.parent, target.stem + "-"
@@ -86,7 +154,8 @@ class EpisodeRecorder:
             self.directory, self.stem = target, "episode-"
         self.episode = -1
         self.paths: list[Path] = []
-        self._rec: rr.RecordingStream | None = None
+        self._ep: _Episode | None = None
+        self._writer = RecordingWriter()
         atexit.register(_finish_at_exit, weakref.ref(self))
 
     def path_of(self, episode: int) -> Path:
@@ -95,147 +164,98 @@ class EpisodeRecorder:
     @property
     def recording(self) -> bool:
         """An episode's recording is open."""
-        return self._rec is not None
-
-    # episode lifecycle
+        return self._ep is not None
 
     def on_reset(self, env, obs, info: dict) -> None:
         """Close the previous episode and open the next one's recording."""
-        self.finish()
+        self.finish(wait=False)
         self.episode += 1
         path = self.path_of(self.episode)
         base = env.unwrapped
-        physics = all(hasattr(base, a) for a in ("batch", "scenario", "last_outputs"))
-        self._batch = base.batch if physics else None
-        self._scenario = base.scenario if physics else None
-        self._dt = float(base.scenario.dt) if physics else None
+        physics = None
+        if all(hasattr(base, a) for a in ("batch", "scenario", "last_outputs")):
+            physics = (base.scenario, scene.layout_of(base.batch, base.scenario))
         labels = tuple(getattr(base, "observation_labels", ()))
-        panes = R.PLOTTED if physics else ()
-        self._rec = R.open_recording(path, path.stem, R.blueprint(self.magnify, panes,
-                                                                  extra_panes=ENV_PANES))
+        ep = _Episode(self.episode, base if physics is not None else None, info)
+        ep.ctrl.append((float(info.get("t", 0.0)), 0, np.array(obs, dtype=float).ravel(),
+                        None, None, None))
         self.paths.append(path)
-        self._obs_labels = labels if len(labels) == np.size(obs) else None
-        self._rows: list[np.ndarray] = []
-        self._ctrl: list[tuple] = []
-        self._env_step = 0
-        self._phys_step = 0
-        self._named: set[str] = set()
-        self._info_keys: list[str] = []
-        rec = self._rec
-        text = "Control-rate data (observation, action, reward, info) under `/env`."
-        if physics:
-            text = R.docs_text(self.magnify, self.scene_rate, text)
-        rec.log("/docs", rr.TextDocument(text, media_type=rr.MediaType.MARKDOWN), static=True)
-        if physics:
-            self._layout = scene.layout_of(self._batch, self._scenario)
-            R.send_static_scene(rec, self._layout)
-            self._stride = R.scene_stride(self._dt, self.scene_rate)
-        self._ctrl.append((float(info.get("t", 0.0)), 0, np.array(obs, dtype=float).ravel(),
-                           None, None, _flat_info(info)))
+        self._ep = ep
+        self._writer.submit("open", ep.number, {
+            "path": str(path), "recording_id": path.stem, "magnify": self.magnify,
+            "scene_rate": self.scene_rate, "signals": self.signals, "physics": physics,
+            "obs_labels": list(labels) if len(labels) == np.size(obs) else None})
 
     def on_step(self, env, action, obs, reward, terminated: bool, truncated: bool,
                 info: dict) -> None:
-        """Buffer one control step; write at the episode's end or every ``flush_steps``."""
-        if self._rec is None:
+        """Buffer one control step; hand the buffers to the writer at the episode's end
+        and every ``flush_steps``."""
+        ep = self._ep
+        if ep is None:
             return
-        self._env_step += 1
-        if self._batch is not None:
-            self._rows.append(np.array(env.unwrapped.last_outputs))
-        t = float(info["t"]) if "t" in info else float(self._env_step)
-        self._ctrl.append((t, self._env_step, np.array(obs, dtype=float).ravel(),
-                           np.array(action, dtype=float).ravel(), float(reward),
-                           _flat_info(info)))
+        ep.env_step += 1
+        if ep.base is not None:
+            ep.rows.append(ep.base.last_outputs)  # a fresh array every step
+        if ep.info is None:
+            ep.info = _InfoColumns(ep.reset_info, info)
+            ep.ctrl[0] = ep.ctrl[0][:5] + (ep.info.row(ep.reset_info),)
+        t = float(info["t"]) if "t" in info else float(ep.env_step)
+        ep.ctrl.append((t, ep.env_step, np.array(obs), np.array(action), float(reward),
+                        ep.info.row(info)))
         if terminated or truncated:
-            self.finish()
-        elif self._env_step % self.flush_steps == 0:
+            self.finish(wait=False)
+        elif ep.env_step % self.flush_steps == 0:
             self.flush()
 
     def flush(self) -> None:
-        """Send the buffered steps to the open recording and flush it to disk."""
-        if self._rec is None:
-            return
-        self._send_control()
-        self._send_physics()
-        self._rec.flush()
+        """Hand the buffered steps to the writer (sent to the recording, flushed to disk)."""
+        if self._ep is not None:
+            self._hand_over(self._ep)
 
-    def finish(self) -> None:
-        """Write what is buffered and close the episode's recording."""
-        if getattr(self, "_rec", None) is None:
-            return
+    def _hand_over(self, ep: _Episode) -> None:
+        if ep.info is None:  # closed right after its reset
+            ep.info = _InfoColumns(ep.reset_info)
+            ep.ctrl[0] = ep.ctrl[0][:5] + (ep.info.row(ep.reset_info),)
+        ctrl, ep.ctrl = ep.ctrl, []
+        rows, ep.rows = ep.rows, []
+        self._writer.submit("send", ep.number, ctrl, rows, ep.info.keys)
+
+    def finish(self, wait: bool = True) -> None:
+        """Hand over what is buffered and close the episode's recording; with ``wait``,
+        return when it is on disk."""
+        ep = getattr(self, "_ep", None)
+        if ep is not None:
+            self._ep = None
+            try:
+                self._hand_over(ep)
+            finally:
+                self._writer.submit("close", ep.number)
+        if wait and hasattr(self, "_writer"):
+            self._writer.wait()
+
+    def wait(self) -> None:
+        """Return when everything handed to the writer is on disk."""
+        self._writer.wait()
+
+    def close(self) -> None:
+        """Write the open episode and end the writer process (a later reset starts it)."""
         try:
-            self.flush()
+            self.finish(wait=True)
         finally:
-            R.close_recording(self._rec)
-            self._rec = None
-
-    close = finish
+            self._writer.shutdown()
 
     def __del__(self):
-        self.finish()
-
-    # sending
-
-    def _send_control(self) -> None:
-        steps, self._ctrl = self._ctrl, []
-        if not steps:
-            return
-        rec = self._rec
-        t = np.array([s[0] for s in steps])
-        idx = [rr.TimeColumn(R.TIMELINE, duration=t),
-               rr.TimeColumn("env_step", sequence=np.array([s[1] for s in steps]))]
-        obs = np.stack([s[2] for s in steps])
-        R.send_series(rec, "/env/observation", idx, obs,
-                      self._obs_labels or [str(i) for i in range(obs.shape[1])], self._named)
-        acted = [i for i, s in enumerate(steps) if s[3] is not None]
-        if acted:
-            idx_a = [rr.TimeColumn(R.TIMELINE, duration=t[acted]),
-                     rr.TimeColumn("env_step", sequence=np.array([steps[i][1] for i in acted]))]
-            act = np.stack([steps[i][3] for i in acted])
-            R.send_series(rec, "/env/action", idx_a, act, [str(i) for i in range(act.shape[1])],
-                          self._named)
-            R.send_series(rec, "/env/reward", idx_a,
-                          np.array([[steps[i][4]] for i in acted]), ["reward"], self._named)
-            terms = sorted(k for k in steps[acted[0]][5] if k.startswith("reward_"))
-            if terms:
-                R.send_series(rec, "/env/reward_terms", idx_a,
-                              np.array([[steps[i][5].get(k, np.nan) for k in terms]
-                                        for i in acted]),
-                              [k[len("reward_"):] for k in terms], self._named)
-        if not self._info_keys:  # fixed by the episode's first write, so columns stay put
-            self._info_keys = sorted({k for s in steps for k in s[5]})
-        keys = self._info_keys
-        if keys:
-            # one entity, one series per key; a key missing from a step (reset) is NaN
-            vals = np.array([[s[5].get(k, np.nan) for k in keys] for s in steps], dtype=float)
-            R.send_series(rec, "/env/info", idx, vals, keys, self._named)
-
-    def _send_physics(self) -> None:
-        chunks, self._rows = self._rows, []
-        if self._batch is None or not chunks:
-            return
-        rows = np.concatenate(chunks)
-        if rows.shape[0] == 0:
-            return
-        res = Results(rows, self._batch, self._scenario, 0)
-        steps = self._phys_step + 1 + np.arange(rows.shape[0])
-        self._phys_step += rows.shape[0]
-        t = res.time
-        idx = R.time_columns(t, steps, "step")
-        actuators = getattr(self._batch.car, "actuator_names", ())
-        for name in R.signal_names(res, self.signals):
-            R.send_signal(self._rec, "/metrics", name, res[name], idx, actuators, self._named)
-        k = np.flatnonzero((steps - 1) % self._stride == 0)
-        if k.size:
-            R.send_scene(self._rec, self._layout, R.time_columns(t[k], steps[k], "step"),
-                         res["x_front"][k], res["gap"][k], res["stroke"][k],
-                         res["deck_disp"][k], self.magnify)
+        try:
+            self.close()
+        except Exception:  # noqa: BLE001 - nothing to raise to at garbage collection
+            pass
 
 
 def _finish_at_exit(ref: weakref.ref) -> None:
     """Interpreter exit (also after an uncaught exception): write an open episode."""
     recorder = ref()
     if recorder is not None:
-        recorder.finish()
+        recorder.close()
 
 
 class RerunRecorder(gym.Wrapper):

@@ -390,7 +390,7 @@ def _lu_solve(A, n, b):
         b[i] = (b[i] - _dot2(A, i, b, i + 1, n)) / A[i, i]
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def _advance(m, st, ws, b, currents, act_cmd, n_sub, out, lay):
     """Advance simulation ``b`` by up to ``n_sub`` physics steps, writing the outputs of
     step k into ``out[k]``; returns the steps taken (fewer when the status turns non-OK)."""
@@ -821,9 +821,10 @@ def _advance(m, st, ws, b, currents, act_cmd, n_sub, out, lay):
     return n_sub
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def step_batch(m, st, ws, currents, act_cmd, n_sub, out, lay, done):
-    """Advance every simulation of the batch by ``n_sub`` physics steps, serially.
+    """Advance every simulation of the batch by ``n_sub`` physics steps, serially (without
+    holding the GIL, so that other Python threads, e.g. a recording writer, run meanwhile).
 
     currents: (B, n_cars*nm) current factors I/I0; act_cmd: (B, n_cars*na) actuator
     force commands [N]; out: (B, n_sub, width) per-step outputs; done: (B,) steps
@@ -833,7 +834,7 @@ def step_batch(m, st, ws, currents, act_cmd, n_sub, out, lay, done):
         done[b] = _advance(m, st, ws, b, currents[b], act_cmd[b], n_sub, out[b], lay)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, nogil=True)
 def step_batch_parallel(m, st, ws, currents, act_cmd, n_sub, out, lay, done):
     """``step_batch`` with the simulations spread over the CPU cores."""
     for b in prange(st.q.shape[0]):

@@ -14,6 +14,7 @@ from functools import lru_cache
 import numpy as np
 
 from limenv.bridge import build_bridge
+from limenv.compiled import FastCall
 from limenv.sim import kernel
 from limenv.sim.assembly import (
     Newmark,
@@ -126,6 +127,9 @@ class BatchSimulator:
         self._done = np.zeros(len(scenarios), dtype=np.int64)
         self._zero_currents = np.ones((len(scenarios), self.n_motors))
         self._zero_act = np.zeros((len(scenarios), self.n_actuators))
+        # the kernel's argument types are fixed here: skip their resolution at every call
+        self._kernel = FastCall(kernel.step_batch_parallel if self.parallel
+                                else kernel.step_batch)
 
     @property
     def size(self) -> int:
@@ -193,11 +197,11 @@ class BatchSimulator:
         if actuator_force.shape != (B, self.n_actuators):
             raise ValueError(f"actuator_force must have shape {(B, self.n_actuators)}, "
                              f"got {actuator_force.shape}")
-        if out is None or out.shape != (B, n_substeps, self.layout.width):
+        if (out is None or out.shape != (B, n_substeps, self.layout.width)
+                or out.dtype != np.float64 or not out.flags.c_contiguous):
             out = np.zeros((B, n_substeps, self.layout.width))
-        fn = kernel.step_batch_parallel if self.parallel else kernel.step_batch
-        fn(self.model, self.state, self.ws, currents, actuator_force, int(n_substeps), out,
-           self.layout, self._done)
+        self._kernel(self.model, self.state, self.ws, currents, actuator_force, int(n_substeps),
+                     out, self.layout, self._done)
         return out, self._done.copy()
 
 
