@@ -207,7 +207,7 @@ class LimBridgeEnv(Env):
         self.action_space = spaces.Box(-1.0, 1.0, (self._engine.n_action,), dtype=np.float32)
         self.observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND,
                                             (self._engine.obs_map.size,), dtype=np.float32)
-        self.last_outputs = np.zeros((0, self.batch.layout.width))
+        self._stepped = False  # a step since the last reset (last_outputs has rows)
         self._options: dict = {}
         self._over = True
 
@@ -249,7 +249,7 @@ class LimBridgeEnv(Env):
         super().reset(seed=seed)
         opts = check_options(options)
         self._engine.reset(0, self.np_random, opts)
-        self.last_outputs = np.zeros((0, self.batch.layout.width))
+        self._stepped = False
         self._over = False
         obs, info = self._engine.observe()[0], self._engine.reset_info(0)
         if self._recorder is not None:
@@ -262,7 +262,7 @@ class LimBridgeEnv(Env):
         a, clipped = check_actions(action, self.action_space.shape)
         e = self._engine
         reward, out, status, terminated, truncated, obs = e.step(a)
-        self.last_outputs = e.rows[0, :e.done[0]].copy()
+        self._stepped = True
         term, trunc = bool(terminated[0]), bool(truncated[0])
         self._over = term or trunc
         lay = self.batch.layout
@@ -273,6 +273,15 @@ class LimBridgeEnv(Env):
         if self._recorder is not None:
             self._recorder.on_step(self, a, obs, rew, term, trunc, info)
         return obs, rew, term, trunc, info
+
+    @property
+    def last_outputs(self) -> np.ndarray:
+        """Solver output rows (physics steps, width) of the last step, a fresh copy at each
+        access (none after a reset)."""
+        e = self._engine
+        if not self._stepped:
+            return np.zeros((0, self.batch.layout.width))
+        return e.rows[0, :e.done[0]].copy()
 
     def results(self, rows: np.ndarray) -> Results:
         """``limenv.sim.Results`` of the current episode from its concatenated output rows
