@@ -34,7 +34,7 @@ from limenv.sim.results import SIGNAL_DOC
 APPLICATION_ID = "limenv"
 TIMELINE = "sim_time"  # simulation time [s]
 DEFAULT_MAGNIFY = 100.0  # drawn / true displacement in the 3-D scene
-DEFAULT_SCENE_RATE = 25.0  # 3-D frames per simulated second [Hz]; keeps recording under 10 % of an episode
+DEFAULT_SCENE_RATE = 25.0  # 3-D frames per simulated second [Hz]
 TRACK_POINT_SPACING = 0.5  # reaction-plate polyline resolution [m]
 DECK_POINTS_PER_SPAN = 31
 

@@ -824,7 +824,7 @@ def _advance(m, st, ws, b, currents, act_cmd, n_sub, out, lay):
 @njit(cache=True, nogil=True)
 def step_batch(m, st, ws, currents, act_cmd, n_sub, out, lay, done):
     """Advance every simulation of the batch by ``n_sub`` physics steps, serially (without
-    holding the GIL, so that other Python threads, e.g. a recording writer, run meanwhile).
+    holding the GIL, so that other Python threads, e.g. a recorder's sender, run meanwhile).
 
     currents: (B, n_cars*nm) current factors I/I0; act_cmd: (B, n_cars*na) actuator
     force commands [N]; out: (B, n_sub, width) per-step outputs; done: (B,) steps
