@@ -138,9 +138,8 @@ def test_reward_is_minus_the_weighted_sum_of_its_terms():
 def test_one_call_step_equals_the_step_by_step_path(observation):
     """The compiled one-call control step (``PassageBatch.step``) against its twin, the
     separate calls it stands for (controls, physics steps, evaluation, observation):
-    equal bit for bit, with random actions of every kind, to the end of the passage."""
-    from limenv.env.engine import PassageBatch
-
+    equal bit for bit, with random actions of every kind, to the end of the passage (whose
+    last step is shorter)."""
     fused, twin = (gym.make(ID, control="both", observation=observation, **SHORT).unwrapped
                    for _ in range(2))
     rng = np.random.default_rng(3)
@@ -150,12 +149,9 @@ def test_one_call_step_equals_the_step_by_step_path(observation):
     for _ in range(fused.episode_steps):
         a = rng.uniform(-1.2, 1.2, (1, e1.n_action)).clip(-1, 1)
         got = e1.step(a)
-        if e2.n_phys[0] - e2.taken[0] < e2.substeps:
-            want = PassageBatch.step(e2, a)  # the short last step takes the same path
-        else:
-            e2.set_controls(a)
-            e2.advance()
-            want = (*e2.evaluate_arrays(a), e2.observe())
+        e2.set_controls(a)
+        e2.advance()  # also the last, shorter step of the passage
+        want = (*e2.evaluate_arrays(a), e2.observe())
         for x, y in zip(got, want, strict=True):
             np.testing.assert_array_equal(x, y)
         np.testing.assert_array_equal(e1.rows, e2.rows)

@@ -192,23 +192,24 @@ def _source_value(b, i, off, last_row, u, ud, udd, f_act, currents, q, qd, speed
 
 
 @njit(cache=True, nogil=True)
-def step_passages(m, st, ws, currents, forces, substeps, rows, lay, done, actions, act_limits,
+def step_passages(m, st, ws, currents, forces, n_sub, substeps, rows, lay, done, actions,
+                  act_limits,
                   current_delta, n_susp, n_motor, taken, steps, last_row, cols, ref, cap,
                   dpp_failure, ev_out, status_out, n_phys, max_steps, weights, reward,
                   terminated, truncated, src_off, obs_index, obs_offset, obs_scale, bound,
                   obs_out):
-    """One control step of every passage of a batch in one call, each with at least
-    ``substeps`` physics steps left: the controls from the actions, the physics steps
-    (``limenv.sim.kernel``), then as ``PassageBatch`` does it step by step: the evaluation
-    (``evaluate_steps``, ``close_steps``) and the observation (``gather_observation`` of the
-    source vector)."""
+    """One control step of every passage of a batch in one call: the controls from the
+    actions, ``n_sub`` physics steps (``limenv.sim.kernel``; the control step has
+    ``substeps``, a passage's last one may have fewer), then as ``PassageBatch`` does it
+    step by step: the evaluation (``evaluate_steps``, ``close_steps``) and the observation
+    (``gather_observation`` of the source vector)."""
     B = st.q.shape[0]
     for b in range(B):
         for j in range(n_susp):
             forces[b, j] = actions[b, j] * act_limits[j]
         for j in range(n_motor):
             currents[b, j] = 1.0 + current_delta * actions[b, n_susp + j]
-        done[b] = _advance(m, st, ws, b, currents[b], forces[b], substeps, rows[b], lay)
+        done[b] = _advance(m, st, ws, b, currents[b], forces[b], n_sub, rows[b], lay)
         for j in range(rows.shape[2]):
             last_row[b, j] = rows[b, done[b] - 1, j]
         taken[b] += done[b]

@@ -224,11 +224,20 @@ class PassageBatch:
         ``advance``, ``evaluate_arrays`` and ``observe`` in turn. Returns reward, evaluation
         output, status, terminated, truncated and the observations.
 
-        While every passage has a whole control step left (the common case) and the batch
-        is stepped serially, all of it runs in one compiled call (``step_passages``)."""
+        For a single passage (also its last, shorter step), and for a batch stepped serially
+        while every passage has a whole control step left, all of it runs in one compiled
+        call (``step_passages``)."""
         R = self.substeps
         remaining = self.n_phys - self.taken
-        if self.sim.parallel or (remaining[0] if self.size == 1 else remaining.min()) < R:
+        n_sub = R
+        if self.size == 1:  # the last, shorter step of a passage too (or R past its end)
+            left = int(remaining[0])
+            fused = True
+            if 1 <= left < R:
+                n_sub = left
+        else:
+            fused = remaining.min() >= R
+        if self.sim.parallel or not fused:
             self.set_controls(actions)
             self.advance()
             reward, out, status, terminated, truncated = self.evaluate_arrays(actions)
@@ -242,12 +251,12 @@ class PassageBatch:
         status = np.empty(B, dtype=np.int64)
         obs = np.empty((B, self.obs_map.size), dtype=np.float32)
         ev, om = self.evaluator, self.obs_map
-        _step_passages(sim.model, sim.state, sim.ws, self.currents, self.forces, R, self.rows,
-                       sim.layout, self.done, actions, self.act_limits, self._current_delta,
-                       self.n_susp, self.n_motor, self.taken, self.steps, self.last_row,
-                       ev.cols, ev.ref, TERM_CAP, DPP_FAILURE, out, status, self.n_phys,
-                       self._max_steps, self._weight_array, reward, terminated, truncated,
-                       self._src_off, om.index, om.offset, om.scale, OBS_BOUND, obs)
+        _step_passages(sim.model, sim.state, sim.ws, self.currents, self.forces, n_sub, R,
+                       self.rows, sim.layout, self.done, actions, self.act_limits,
+                       self._current_delta, self.n_susp, self.n_motor, self.taken, self.steps,
+                       self.last_row, ev.cols, ev.ref, TERM_CAP, DPP_FAILURE, out, status,
+                       self.n_phys, self._max_steps, self._weight_array, reward, terminated,
+                       truncated, self._src_off, om.index, om.offset, om.scale, OBS_BOUND, obs)
         return reward, out, status, terminated, truncated, obs
 
     def reset_info(self, b: int) -> dict:
