@@ -112,6 +112,21 @@ def test_disabled_by_environment_variable(tmp_path, reference, monkeypatch):
     assert got["reward"] == ref["reward"]
 
 
+def test_a_failing_write_is_raised_in_the_stepping_process(tmp_path, monkeypatch):
+    """The writer process cannot create the recording (a file stands where its folder
+    should be): ``wait`` raises with the writer's error instead of losing it silently."""
+    monkeypatch.delenv(ENV_VAR, raising=False)
+    (tmp_path / "blocker").write_text("not a folder")
+    env = RerunRecorder(_make(), tmp_path / "blocker" / "rec")
+    env.reset(seed=0)
+    for _ in range(3):
+        env.step(np.zeros(env.action_space.shape, dtype=np.float32))
+    with pytest.raises(RuntimeError, match="writing a rerun recording failed"):
+        env.recorder.wait()
+    env.close()  # the error was reported once; closing ends the writer cleanly
+    assert not env.recorder._writer.running
+
+
 def test_episodes_get_numbered_files(tmp_path, monkeypatch):
     monkeypatch.delenv(ENV_VAR, raising=False)
     env = RerunRecorder(_make(), tmp_path / "run.rrd", flush_steps=3)

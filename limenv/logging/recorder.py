@@ -295,8 +295,11 @@ class RerunRecorder(gym.Wrapper):
         return obs, reward, terminated, truncated, info
 
     def close(self):
-        self._finish()
-        return super().close()
+        try:
+            if self.recorder is not None:
+                self.recorder.close()  # writes the open episode, ends the writer process
+        finally:
+            super().close()
 
     def _finish(self) -> None:
         if self.recorder is not None:
