@@ -45,6 +45,11 @@ def _env_parts(env):
     return base.config, tuple(base.observation_labels)
 
 
+def _n_action(env) -> int:
+    """Actions per environment (single env, native vector env or SB3 adapter)."""
+    return getattr(env, "single_action_space", env.action_space).shape[0]
+
+
 def _index(labels: tuple[str, ...], label: str) -> int:
     try:
         return labels.index(label)
@@ -95,8 +100,7 @@ class Passive(Controller):
 
     @classmethod
     def for_env(cls, env) -> Passive:
-        space = getattr(env, "single_action_space", env.action_space)
-        return cls(space.shape[0])
+        return cls(_n_action(env))
 
     def step(self, obs, state):
         return np.zeros((obs.shape[0], self.n_action)), state
@@ -172,8 +176,7 @@ class Skyhook(Controller):
         cfg, labels = _env_parts(env)
         if not cfg.controls_suspension:
             raise ValueError(f"Skyhook needs control 'suspension' or 'both', got {cfg.control!r}")
-        n_action = 6 * cfg.n_cars + (2 * cfg.n_cars if cfg.controls_motors else 0)
-        return cls(labels, cfg.n_cars, n_action, cfg.ctrl_dt, cfg.max_vertical_force,
+        return cls(labels, cfg.n_cars, _n_action(env), cfg.ctrl_dt, cfg.max_vertical_force,
                    cfg.max_lateral_force, cfg.vehicle.secondary_half_spacing, cfg.vehicle.h1,
                    **gains)
 
@@ -225,8 +228,7 @@ class GapPD(Controller):
         cfg, labels = _env_parts(env)
         if not cfg.controls_motors:
             raise ValueError(f"GapPD needs control 'motor' or 'both', got {cfg.control!r}")
-        n_action = 2 * cfg.n_cars + (6 * cfg.n_cars if cfg.controls_suspension else 0)
-        return cls(labels, cfg.n_cars, n_action, cfg.ctrl_dt, cfg.current_delta, **gains)
+        return cls(labels, cfg.n_cars, _n_action(env), cfg.ctrl_dt, cfg.current_delta, **gains)
 
     def step(self, obs, state):
         m = self.n_motor
