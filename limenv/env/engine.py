@@ -12,9 +12,9 @@ from dataclasses import replace
 import numpy as np
 
 from limenv.compiled import FastCall
-from limenv.env._kernels import FIELDS, close_steps, step_passages
+from limenv.env._kernels import FIELDS, close_steps, observe_passages, step_passages
 from limenv.env.config import EnvConfig, _band, _load_cases, _speed_range, check_irregularity
-from limenv.env.observation import OBS_BOUND, ObservationMap, source_vector
+from limenv.env.observation import OBS_BOUND, ObservationMap
 from limenv.env.reward import DPP_FAILURE, TERM_CAP, TERMS, StepEvaluator, max_step_cost
 from limenv.sim import BatchSimulator
 from limenv.sim.kernel import STATUS_OK
@@ -22,6 +22,7 @@ from limenv.sim.kernel import STATUS_OK
 RESET_OPTIONS = ("speed_kmh", "load", "irregularity", "band")
 _close_steps = FastCall(close_steps)
 _step_passages = FastCall(step_passages)
+_observe_passages = FastCall(observe_passages)
 _STATE_FIELDS = ("q", "qd", "qdd", "u", "ud", "udd", "t", "f_act", "lim_u", "lim_w", "status")
 
 
@@ -68,9 +69,6 @@ class PassageBatch:
         self.n_motor = sim.n_motors if cfg.controls_motors else 0
         self.n_action = self.n_susp + self.n_motor
         self.obs_map = ObservationMap(sim, cfg, self.act_limits)
-        src = self.obs_map.src.offset
-        self._src_off = np.array([src[k] for k in ("row", "u", "ud", "udd", "f_act", "current",
-                                                   "q", "qd", "speed")], dtype=np.int64)
         self._current_delta = float(cfg.current_delta)
         self.evaluator = StepEvaluator(sim, cfg)
         self.weights = {"carbody_acc": cfg.w_carbody_acc, "gap": cfg.w_gap, "qp": cfg.w_qp,
@@ -159,7 +157,7 @@ class PassageBatch:
         passage whose end comes first (the others go on; the finished one is held)."""
         R = self.substeps
         remaining = self.n_phys - self.taken
-        if (remaining[0] if self.size == 1 else remaining.min()) >= R:
+        if remaining.min() >= R:
             _, self.done[:] = self.sim.step(R, self.currents, self.forces, out=self.rows)
         else:
             target = np.minimum(R, remaining)
@@ -181,7 +179,7 @@ class PassageBatch:
                 if finished.all():
                     break
             self.done[:] = done
-        if (self.done[0] if self.size == 1 else self.done.min()) == R:
+        if self.done.min() == R:
             self.last_row[:] = self.rows[:, R - 1]
         else:
             self.last_row[:] = self.rows[np.arange(self.size), self.done - 1]
@@ -189,8 +187,13 @@ class PassageBatch:
         self.steps += 1
 
     def observe(self) -> np.ndarray:
-        src = source_vector(self.last_row, self.sim.state, self.currents, self.sim.model.speed)
-        return self.obs_map(src)
+        """(B, n_obs) float32 observations of the current state."""
+        st, om = self.sim.state, self.obs_map
+        out = np.empty((self.size, om.size), dtype=np.float32)
+        _observe_passages(self.last_row, st.u, st.ud, st.udd, st.f_act, self.currents, st.q,
+                          st.qd, self.sim.model.speed, om.src_off, om.index, om.offset, om.scale,
+                          OBS_BOUND, out)
+        return out
 
     def evaluate_arrays(self, actions: np.ndarray):
         """Reward (B,), evaluation output (B, len(FIELDS)), status (B,), terminated (B,)
@@ -204,11 +207,6 @@ class PassageBatch:
         _close_steps(out, actions, status, self.taken, self.n_phys, self.steps, self.substeps,
                      self._max_steps, self._weight_array, reward, terminated, truncated)
         return reward, out, status, terminated, truncated
-
-    def evaluate(self, actions: np.ndarray) -> tuple[np.ndarray, dict, np.ndarray, np.ndarray]:
-        """Reward (B,), info arrays, terminated (B,), truncated (B,) of the step just taken."""
-        reward, out, status, terminated, truncated = self.evaluate_arrays(actions)
-        return reward, self.info_arrays(out, status), terminated, truncated
 
     def info_arrays(self, out: np.ndarray, status: np.ndarray) -> dict:
         """The evaluation output as named arrays, with status, time, position and speed."""
@@ -256,7 +254,7 @@ class PassageBatch:
                        self._current_delta, self.n_susp, self.n_motor, self.taken, self.steps,
                        self.last_row, ev.cols, ev.ref, TERM_CAP, DPP_FAILURE, out, status,
                        self.n_phys, self._max_steps, self._weight_array, reward, terminated,
-                       truncated, self._src_off, om.index, om.offset, om.scale, OBS_BOUND, obs)
+                       truncated, om.src_off, om.index, om.offset, om.scale, OBS_BOUND, obs)
         return reward, out, status, terminated, truncated, obs
 
     def reset_info(self, b: int) -> dict:

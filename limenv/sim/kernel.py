@@ -284,8 +284,7 @@ def _irr_at(irr, x0, dx, x, comp, v):
 
 
 # Dot products sum X[..., j] y[j] for j in [start, stop) over a row of a 2-D, 3-D or 4-D
-# array given by its leading indices (_dot_rows: row i of X with row r of Y), with four
-# independent partial sums: a fixed summation order, reproducible bit for bit, that does not
+# array given by its leading indices, with four independent partial sums: a fixed summation order, reproducible bit for bit, that does not
 # wait on one add chain. Indexing in place creates no views in the inner loops.
 @njit(cache=True, inline="always")
 def _dot2(X, i, y, start, stop):
@@ -303,26 +302,6 @@ def _dot2(X, i, y, start, stop):
         j += _U4
     while j < end:
         s0 += X[i, j] * y[j]
-        j += _U1
-    return (s0 + s1) + (s2 + s3)
-
-
-@njit(cache=True, inline="always")
-def _dot_rows(X, i, Y, r, stop):
-    s0 = 0.0
-    s1 = 0.0
-    s2 = 0.0
-    s3 = 0.0
-    j = _u(0)
-    end = _u(stop)
-    while j + _U3 < end:
-        s0 += X[i, j] * Y[r, j]
-        s1 += X[i, j + _U1] * Y[r, j + _U1]
-        s2 += X[i, j + _U2] * Y[r, j + _U2]
-        s3 += X[i, j + _U3] * Y[r, j + _U3]
-        j += _U4
-    while j < end:
-        s0 += X[i, j] * Y[r, j]
         j += _U1
     return (s0 + s1) + (s2 + s3)
 
@@ -520,8 +499,9 @@ def _advance(m, st, ws, b, currents, act_cmd, n_sub, out, lay):
                 for a in range(na):
                     acc += B_act[i, a] * f_act[c, a]
                 base_u[c, i] = acc
+            base_c = base_u[c]
             for i in range(nf):
-                ubar0[c, i] = _dot_rows(Kinv, i, base_u, c, nf)
+                ubar0[c, i] = _dot2(Kinv, i, base_c, 0, nf)
             # interface force for q_{n+1} = 0 without LIM forces
             for k in range(ni):
                 acc = f_static[k]
