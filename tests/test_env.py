@@ -134,12 +134,26 @@ def test_reward_is_minus_the_weighted_sum_of_its_terms():
         assert all(info[f"reward_{k}"] >= 0.0 for k in TERMS)
 
 
+def naive_observation(e) -> np.ndarray:
+    """The observation as its definition states it: the concatenated source vector of
+    ``SourceLayout``, each entry picked, offset, scaled, clipped, NaN set to 0."""
+    from limenv.env.observation import OBS_BOUND
+
+    st, B, om = e.sim.state, e.size, e.obs_map
+    src = np.concatenate([e.last_row, st.u.reshape(B, -1), st.ud.reshape(B, -1),
+                          st.udd.reshape(B, -1), st.f_act.reshape(B, -1), e.currents, st.q,
+                          st.qd, e.sim.model.speed[:, None]], axis=1)
+    assert src.shape[1] == om.src.size
+    x = (src[:, om.index] - om.offset) * om.scale
+    return np.where(np.isnan(x), 0.0, np.clip(x, -OBS_BOUND, OBS_BOUND)).astype(np.float32)
+
+
 @pytest.mark.parametrize("observation", ["sensors", "full"])
 def test_one_call_step_equals_the_step_by_step_path(observation):
     """The compiled one-call control step (``PassageBatch.step``) against its twin, the
-    separate calls it stands for (controls, physics steps, evaluation, observation):
-    equal bit for bit, with random actions of every kind, to the end of the passage (whose
-    last step is shorter)."""
+    separate calls it stands for (controls, physics steps, evaluation) and the observation
+    computed naively from its definition: equal bit for bit, with random actions of every
+    kind, to the end of the passage (whose last step is shorter)."""
     fused, twin = (gym.make(ID, control="both", observation=observation, **SHORT).unwrapped
                    for _ in range(2))
     rng = np.random.default_rng(3)
@@ -151,7 +165,8 @@ def test_one_call_step_equals_the_step_by_step_path(observation):
         got = e1.step(a)
         e2.set_controls(a)
         e2.advance()  # also the last, shorter step of the passage
-        want = (*e2.evaluate_arrays(a), e2.observe())
+        want = (*e2.evaluate_arrays(a), naive_observation(e2))
+        np.testing.assert_array_equal(e2.observe(), want[-1])
         for x, y in zip(got, want, strict=True):
             np.testing.assert_array_equal(x, y)
         np.testing.assert_array_equal(e1.rows, e2.rows)

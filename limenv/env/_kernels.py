@@ -119,14 +119,6 @@ def _bounded(x, bound):
 
 
 @njit(cache=True)
-def gather_observation(src, index, offset, scale, bound, out):
-    """out[b, i] = clip((src[b, index[i]] - offset[i]) * scale[i], -bound, bound); NaN -> 0."""
-    for b in range(src.shape[0]):
-        for i in range(index.shape[0]):
-            out[b, i] = _bounded((src[b, index[i]] - offset[i]) * scale[i], bound)
-
-
-@njit(cache=True)
 def close_steps(out, actions, status, taken, n_phys, steps, substeps, max_steps, weights,
                 reward, terminated, truncated):
     """Effort, failure term, reward and episode flags of each passage's control step.
@@ -171,8 +163,9 @@ def scan_actions(a):
 
 @njit(cache=True, inline="always")
 def _source_value(b, i, off, last_row, u, ud, udd, f_act, currents, q, qd, speed):
-    """Element ``i`` of passage ``b``'s source vector (``observation.source_vector``) read
-    from the arrays it is made of; ``off``: the block offsets in ``SourceLayout`` order."""
+    """Element ``i`` of passage ``b``'s source vector (``observation.SourceLayout``) read
+    from the arrays it is made of; ``off``: the block offsets in ``SourceLayout.BLOCKS``
+    order."""
     if i < off[1]:
         return last_row[b, i]
     for blk, arr in ((1, u), (2, ud), (3, udd)):
@@ -191,18 +184,38 @@ def _source_value(b, i, off, last_row, u, ud, udd, f_act, currents, q, qd, speed
     return speed[b]
 
 
+@njit(cache=True, inline="always")
+def _observe(last_row, u, ud, udd, f_act, currents, q, qd, speed, src_off, index, offset, scale,
+             bound, out):
+    for b in range(out.shape[0]):
+        for i in range(index.shape[0]):
+            x = _source_value(b, index[i], src_off, last_row, u, ud, udd, f_act, currents, q, qd,
+                              speed)
+            out[b, i] = _bounded((x - offset[i]) * scale[i], bound)
+
+
+@njit(cache=True)
+def observe_passages(last_row, u, ud, udd, f_act, currents, q, qd, speed, src_off, index,
+                     offset, scale, bound, out):
+    """out[b, i] = clip((source[b, index[i]] - offset[i]) * scale[i], -bound, bound), NaN -> 0,
+    with the source vector of ``observation.SourceLayout`` read in place from the last
+    output rows, the solver state (u, u', u'', actuator forces, q, q'), the current factors
+    and the speeds."""
+    _observe(last_row, u, ud, udd, f_act, currents, q, qd, speed, src_off, index, offset, scale,
+             bound, out)
+
+
 @njit(cache=True, nogil=True)
 def step_passages(m, st, ws, currents, forces, n_sub, substeps, rows, lay, done, actions,
-                  act_limits,
-                  current_delta, n_susp, n_motor, taken, steps, last_row, cols, ref, cap,
-                  dpp_failure, ev_out, status_out, n_phys, max_steps, weights, reward,
+                  act_limits, current_delta, n_susp, n_motor, taken, steps, last_row, cols, ref,
+                  cap, dpp_failure, ev_out, status_out, n_phys, max_steps, weights, reward,
                   terminated, truncated, src_off, obs_index, obs_offset, obs_scale, bound,
                   obs_out):
     """One control step of every passage of a batch in one call: the controls from the
     actions, ``n_sub`` physics steps (``limenv.sim.kernel``; the control step has
     ``substeps``, a passage's last one may have fewer), then as ``PassageBatch`` does it
     step by step: the evaluation (``evaluate_steps``, ``close_steps``) and the observation
-    (``gather_observation`` of the source vector)."""
+    (``observe_passages``)."""
     B = st.q.shape[0]
     for b in range(B):
         for j in range(n_susp):
@@ -218,8 +231,5 @@ def step_passages(m, st, ws, currents, forces, n_sub, substeps, rows, lay, done,
     evaluate_steps(rows, done, cols, ref, cap, dpp_failure, ev_out)
     close_steps(ev_out, actions, status_out, taken, n_phys, steps, substeps, max_steps, weights,
                 reward, terminated, truncated)
-    for b in range(B):
-        for i in range(obs_index.shape[0]):
-            x = _source_value(b, obs_index[i], src_off, last_row, st.u, st.ud, st.udd,
-                              st.f_act, currents, st.q, st.qd, m.speed)
-            obs_out[b, i] = _bounded((x - obs_offset[i]) * obs_scale[i], bound)
+    _observe(last_row, st.u, st.ud, st.udd, st.f_act, currents, st.q, st.qd, m.speed, src_off,
+             obs_index, obs_offset, obs_scale, bound, obs_out)

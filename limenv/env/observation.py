@@ -2,7 +2,8 @@
 
 Every entry is ``(source value - offset) * scale`` of one element of a flat per-passage
 source vector (the last output row of the step, then the mechanical state and the
-controls, see ``source_vector``). Scales make the entries of order one on the paper case;
+controls, in the order of ``SourceLayout``; ``limenv.env._kernels.observe_passages`` reads
+its elements in place from the solver's arrays). Scales make the entries of order one on the paper case;
 values are clipped to ``[-OBS_BOUND, OBS_BOUND]`` (non-finite ones after a numerical
 failure become 0 or the bound) so that the observation space always contains them.
 """
@@ -10,11 +11,6 @@ failure become 0 or the bound) so that the observation space always contains the
 from __future__ import annotations
 
 import numpy as np
-
-from limenv.compiled import FastCall
-from limenv.env._kernels import gather_observation
-
-_gather_observation = FastCall(gather_observation)
 
 OBS_BOUND = 10.0  # bound of every scaled observation entry [-]
 
@@ -36,7 +32,11 @@ ROTATIONS = {1, 2, 4}
 
 
 class SourceLayout:
-    """Offsets of the blocks of the flat source vector of one passage."""
+    """Offsets of the blocks of the flat source vector of one passage: the last output row
+    (width), u, u', u'' (per car, 15 DOF each), actuator forces, motor current factors,
+    q, q' (bridge modes) and the speed [m/s]."""
+
+    BLOCKS = ("row", "u", "ud", "udd", "f_act", "current", "q", "qd", "speed")
 
     def __init__(self, width: int, n_cars: int, n_act: int, n_motors: int, n_modes: int):
         sizes = [("row", width), ("u", n_cars * N_DOF), ("ud", n_cars * N_DOF),
@@ -48,16 +48,6 @@ class SourceLayout:
             self.offset[name] = pos
             pos += size
         self.size = pos
-
-
-def source_vector(rows: np.ndarray, state, currents: np.ndarray, speed: np.ndarray
-                  ) -> np.ndarray:
-    """(B, size) source vectors from the last output rows (B, width), the kernel state,
-    the motor current factors (B, n_motors) and the speeds (B,) [m/s]."""
-    B = rows.shape[0]
-    return np.concatenate([
-        rows, state.u.reshape(B, -1), state.ud.reshape(B, -1), state.udd.reshape(B, -1),
-        state.f_act.reshape(B, -1), currents, state.q, state.qd, speed[:, None]], axis=1)
 
 
 class ObservationMap:
@@ -126,6 +116,8 @@ class ObservationMap:
         self.index = np.array([e[1] for e in entries], dtype=np.int64)
         self.offset = np.array([e[2] for e in entries])
         self.scale = np.array([e[3] for e in entries])
+        # block offsets in SourceLayout.BLOCKS order, for the compiled reader
+        self.src_off = np.array([self.src.offset[k] for k in SourceLayout.BLOCKS], dtype=np.int64)
 
     @staticmethod
     def _mode_peaks(coef: np.ndarray, elem_len: float) -> np.ndarray:
@@ -141,8 +133,3 @@ class ObservationMap:
     def size(self) -> int:
         return self.index.size
 
-    def __call__(self, src: np.ndarray) -> np.ndarray:
-        """(B, size) float32 observations from (B, source size) source vectors."""
-        out = np.empty((src.shape[0], self.index.size), dtype=np.float32)
-        _gather_observation(src, self.index, self.offset, self.scale, OBS_BOUND, out)
-        return out
