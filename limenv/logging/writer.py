@@ -27,6 +27,11 @@ from multiprocessing.connection import Connection
 from pathlib import Path
 
 import numpy as np
+import rerun as rr
+
+from limenv.logging import recording as R
+from limenv.sim import BatchSimulator
+from limenv.sim.results import Results
 
 ENV_PANES = (("reward_terms", "/env/reward_terms"), ("action", "/env/action"))
 CONTROL_ARRAYS = ("t", "env_step", "obs", "acted", "action", "reward", "info")
@@ -179,8 +184,6 @@ def pack_control(steps: list) -> dict[str, np.ndarray]:
 
 @functools.lru_cache(maxsize=8)
 def _batch(scenario):
-    from limenv.sim import BatchSimulator
-
     return BatchSimulator([scenario])
 
 
@@ -188,10 +191,6 @@ class _Episode:
     """The writer's state of one open recording."""
 
     def __init__(self, meta: dict):
-        import rerun as rr
-
-        from limenv.logging import recording as R
-
         self.meta = meta
         self.named: set[str] = set()
         self.phys_step = 0
@@ -219,15 +218,9 @@ class _Episode:
         self.rec.flush()
 
     def close(self) -> None:
-        from limenv.logging import recording as R
-
         R.close_recording(self.rec)
 
     def _send_control(self, a: dict[str, np.ndarray], keys: list[str]) -> None:
-        import rerun as rr
-
-        from limenv.logging import recording as R
-
         t = a["t"]
         if t.size == 0:
             return
@@ -257,9 +250,6 @@ class _Episode:
             R.send_series(rec, "/env/info", idx, vals, keys, self.named)
 
     def _send_physics(self, rows: np.ndarray) -> None:
-        from limenv.logging import recording as R
-        from limenv.sim.results import Results
-
         if self.meta["physics"] is None or rows.shape[0] == 0:
             return
         res = Results(rows, self.batch, self.scenario, 0)

@@ -163,7 +163,7 @@ class Workspace(NamedTuple):
     ubar0: np.ndarray  # (B, n_cars, nf) ... without LIM forces
     fc0: np.ndarray  # (B, n_cars, ni) interface force for q_{n+1} = 0 without LIM forces
     A: np.ndarray  # (B, n, n) coupled modal matrix, then its LU factors
-    Hk: np.ndarray  # (B, n)
+    qs: np.ndarray  # (B, n) quasi-static modal response to the static car loads
     H4: np.ndarray  # (B, 4, n) T0 G + T1 G' + T2 G'' of a group of 4 coordinates
     q1: np.ndarray  # (B, n)
     u1: np.ndarray  # (B, n_cars, nf)
@@ -182,7 +182,7 @@ def make_workspace(B: int, n: int, n_cars: int, nf: int, ni: int) -> Workspace:
         wc=z((B, n_cars, ni, 3)), base_u=z((B, n_cars, nf)), hu_v=z((B, nf)), hu_a=z((B, nf)),
         fc=z((B, n_cars, ni)), ubar=z((B, n_cars, nf)), ubar0=z((B, n_cars, nf)),
         fc0=z((B, n_cars, ni)), A=z((B, n, n)),
-        Hk=z((B, n)), H4=z((B, 4, n)), q1=z((B, n)), u1=z((B, n_cars, nf)), w1=z((B, n_cars, ni)),
+        qs=z((B, n)), H4=z((B, 4, n)), q1=z((B, n)), u1=z((B, n_cars, nf)), w1=z((B, n_cars, ni)),
         gq=z((B, n_cars, ni, 3)), fk=z((B, ni)), wq=z((B, 2, ni)),
     )
 
@@ -417,7 +417,7 @@ def _advance(m, st, ws, b, currents, act_cmd, n_sub, out, lay):
     ubar0 = ws.ubar0[b]
     fc0 = ws.fc0[b]
     A = ws.A[b]
-    Hk = ws.Hk[b]
+    qs = ws.qs[b]
     H4 = ws.H4[b]
     q1 = ws.q1[b]
     u1 = ws.u1[b]
@@ -731,7 +731,6 @@ def _advance(m, st, ws, b, currents, act_cmd, n_sub, out, lay):
         row[lay.t] = t1
         row[lay.x_front] = xf
         # quasi-static modal response to the static car loads at their current positions
-        qs = Hk
         for j in range(n):
             qs[j] = 0.0
         for c in range(n_cars):
