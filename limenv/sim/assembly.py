@@ -160,11 +160,13 @@ def condense_car(car, nm: Newmark, speed: float) -> dict[str, np.ndarray]:
     S_K = car.K_ww - Q @ P_K
     S_C = car.C_ww - Q @ P_C
     dofs = np.asarray(car.motor_dofs, dtype=np.int64).reshape(-1, 3)
-    QKB = (Q @ Khat_inv[:, dofs.ravel()]).reshape(Q.shape[0], dofs.shape[0], 3)
+    # the step applies these column by column (the loops then run along contiguous rows)
+    QKB = (Q @ Khat_inv[:, dofs.ravel()]).T.reshape(dofs.shape[0], 3, Q.shape[0])
+    KB = Khat_inv[:, dofs.ravel()].T.reshape(dofs.shape[0], 3, Khat.shape[0])
     return {
-        "QKB": QKB,
+        "QKB": QKB, "KB": KB,
         "Khat_inv": Khat_inv, "M": car.M, "C": car.C, "K_uw": car.K_uw, "C_uw": car.C_uw,
-        "P_K": P_K, "P_C": P_C, "Q": Q, "C_wu": car.C_uw.T.copy(),
+        "P_K": P_K.T, "P_C": P_C.T, "Q": Q, "C_wu": car.C_uw.T.copy(),
         "K_ww": car.K_ww, "C_ww": car.C_ww, "M_ww": car.M_ww,
         "T0": S_K + nm.a1 * S_C + nm.a0 * car.M_ww,
         "T1": speed * (S_C + 2.0 * nm.a1 * car.M_ww),

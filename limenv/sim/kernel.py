@@ -64,10 +64,11 @@ class KernelModel(NamedTuple):
     C: np.ndarray  # (B, nf, nf)
     K_uw: np.ndarray  # (B, nf, ni)
     C_uw: np.ndarray  # (B, nf, ni)
-    P_K: np.ndarray  # (B, nf, ni) Khat_inv @ K_uw
-    P_C: np.ndarray  # (B, nf, ni) Khat_inv @ C_uw
+    P_K: np.ndarray  # (B, ni, nf) (Khat_inv @ K_uw)^T
+    P_C: np.ndarray  # (B, ni, nf) (Khat_inv @ C_uw)^T
     Q: np.ndarray  # (B, ni, nf) K_uw^T + a1 C_uw^T
-    QKB: np.ndarray  # (B, ni, nm, 3) Q Khat_inv restricted to the motor DOF columns
+    QKB: np.ndarray  # (B, nm, 3, ni) (Q Khat_inv)^T restricted to the motor DOF rows
+    KB: np.ndarray  # (B, nm, 3, nf) Khat_inv^T restricted to the motor DOF rows
     C_wu: np.ndarray  # (B, ni, nf) C_uw^T
     K_ww: np.ndarray  # (B, ni, ni)
     C_ww: np.ndarray  # (B, ni, ni)
@@ -170,7 +171,6 @@ class Workspace(NamedTuple):
     w1: np.ndarray  # (B, n_cars, ni)
     gq: np.ndarray  # (B, n_cars, ni, 3) G q, G' q, G'' q
     fk: np.ndarray  # (B, ni)
-    wq: np.ndarray  # (B, 2, ni) w_q and w_q' of one car's coordinates (0 off the bridge)
 
 
 def make_workspace(B: int, n: int, n_cars: int, nf: int, ni: int) -> Workspace:
@@ -183,7 +183,7 @@ def make_workspace(B: int, n: int, n_cars: int, nf: int, ni: int) -> Workspace:
         fc=z((B, n_cars, ni)), ubar=z((B, n_cars, nf)), ubar0=z((B, n_cars, nf)),
         fc0=z((B, n_cars, ni)), A=z((B, n, n)),
         qs=z((B, n)), H4=z((B, 4, n)), q1=z((B, n)), u1=z((B, n_cars, nf)), w1=z((B, n_cars, ni)),
-        gq=z((B, n_cars, ni, 3)), fk=z((B, ni)), wq=z((B, 2, ni)),
+        gq=z((B, n_cars, ni, 3)), fk=z((B, ni)),
     )
 
 
@@ -251,13 +251,9 @@ def _shape_into(shape, elem_len, n_elem, x, comp, start, G, c, k):
 
 
 @njit(cache=True, inline="always")
-def _irr_at(irr, x0, dx, x, comp, v):
-    """Irregularity of one component at ``x``: (value, d/dt, d2/dt2) at speed v.
-
-    Cubic Hermite of (value, slope) for the value, of (slope, curvature) for the
-    slope, linear for the curvature.
-    """
-    n = irr.shape[0]
+def _irr_weights(n, x0, dx, x):
+    """Grid interval ``i`` of ``x`` in an irregularity table of ``n`` points and the
+    cubic Hermite weights (h00, h10, h01, h11) and the linear weight ``s`` there."""
     p = (x - x0) / dx
     i = int(np.floor(p))
     if i < 0:
@@ -267,10 +263,16 @@ def _irr_at(irr, x0, dx, x, comp, v):
         i = n - 2
         p = float(n - 1)
     s = p - i
-    h00 = 2 * s**3 - 3 * s**2 + 1
-    h10 = s**3 - 2 * s**2 + s
-    h01 = -2 * s**3 + 3 * s**2
-    h11 = s**3 - s**2
+    s2 = s * s
+    s3 = s2 * s
+    return i, s, 2 * s3 - 3 * s2 + 1, s3 - 2 * s2 + s, -2 * s3 + 3 * s2, s3 - s2
+
+
+@njit(cache=True, inline="always")
+def _irr_eval(irr, dx, i, s, h00, h10, h01, h11, comp, v):
+    """Irregularity of one component with the weights of ``_irr_weights``: (value, d/dt,
+    d2/dt2) at speed v. Cubic Hermite of (value, slope) for the value, of (slope,
+    curvature) for the slope, linear for the curvature."""
     f0 = irr[i, comp, 0]
     f1 = irr[i + 1, comp, 0]
     d0 = irr[i, comp, 1]
@@ -424,7 +426,6 @@ def _advance(m, st, ws, b, currents, act_cmd, n_sub, out, lay):
     w1v = ws.w1[b]
     gq = ws.gq[b]
     fk = ws.fk[b]
-    wq = ws.wq[b]
     Kinv = m.Khat_inv[b]
     Mc = m.M[b]
     Cc = m.C[b]
@@ -434,6 +435,7 @@ def _advance(m, st, ws, b, currents, act_cmd, n_sub, out, lay):
     P_C = m.P_C[b]
     Qc = m.Q[b]
     QKB = m.QKB[b]
+    KB = m.KB[b]
     C_wu = m.C_wu[b]
     K_ww = m.K_ww[b]
     C_ww = m.C_ww[b]
@@ -446,6 +448,7 @@ def _advance(m, st, ws, b, currents, act_cmd, n_sub, out, lay):
     P_static = m.P_static[b]
     irr = m.irr[b]
     irr_x0 = m.irr_x0[b]
+    n_irr = irr.shape[0]
 
     for step in range(n_sub):
         row = out[step]
@@ -460,6 +463,13 @@ def _advance(m, st, ws, b, currents, act_cmd, n_sub, out, lay):
             for a in range(na):
                 f_act[c, a] += (act_cmd[c * na + a] - f_act[c, a]) * m.lag_coef
             xc = xf + m.car_off[c]
+            x_w = np.nan  # position of the irregularity weights (shared by a wheelset's DOF)
+            iw = 0
+            sw = 0.0
+            h00 = 0.0
+            h10 = 0.0
+            h01 = 0.0
+            h11 = 0.0
             for k in range(ni):
                 xk = xc + m.iface_off[k]
                 comp = iface_comp[k]
@@ -471,7 +481,10 @@ def _advance(m, st, ws, b, currents, act_cmd, n_sub, out, lay):
                 else:
                     onb[c, k] = 0
                 if m.iface_irr[k]:
-                    r0, r1, r2 = _irr_at(irr, irr_x0, m.irr_dx, xk, comp, v)
+                    if xk != x_w:
+                        x_w = xk
+                        iw, sw, h00, h10, h01, h11 = _irr_weights(n_irr, irr_x0, m.irr_dx, xk)
+                    r0, r1, r2 = _irr_eval(irr, m.irr_dx, iw, sw, h00, h10, h01, h11, comp, v)
                 else:
                     r0 = 0.0
                     r1 = 0.0
@@ -582,83 +595,63 @@ def _advance(m, st, ws, b, currents, act_cmd, n_sub, out, lay):
                                                                         + g3 * H4[3, j])
             _lu_inplace(A, n)
 
-        # fixed-point iteration on the LIM forces (matrix fixed, right-hand side changes);
-        # the last pass (final) recovers every car DOF with the accepted LIM forces
+        # fixed-point iteration on the LIM forces (matrix fixed, right-hand side changes)
         iters = 0
-        collide = False
         converged = False
-        final = False
-        it = 0
         while True:
-            if not final:
-                iters = it + 1
-                for j in range(n):
-                    q1[j] = rhs0[j]
-                for c in range(n_cars):
-                    # ubar, fc: the car's DOF and interface forces for q_{n+1} = 0 with the
-                    # current LIM forces (through the motor columns of Khat_inv, Q Khat_inv)
-                    for i in range(nf):
-                        acc = ubar0[c, i]
-                        for k in range(nm):
-                            for j in range(3):
-                                acc += Kinv[i, motor_dofs[k, j]] * lim_u[c, k, j]
-                        ubar[c, i] = acc
-                    for i in range(ni):
-                        acc = fc0[c, i]
-                        for k in range(nm):
-                            for j in range(3):
-                                acc -= QKB[i, k, j] * lim_u[c, k, j]
-                        fc[c, i] = acc
-                    for k in range(nm):
-                        fc[c, motor_iface[k, 0]] += lim_w[c, k, 0] - m.lim_f0
-                        fc[c, motor_iface[k, 1]] += lim_w[c, k, 1]
-                    for k in range(ni):
-                        if onb[c, k]:
-                            f = fc[c, k]
-                            for j in range(_u(comp_start[iface_comp[k]]), _u(n)):
-                                q1[j] += G[c, k, 0, j] * f
-                if n_on_total > 0:
-                    _lu_solve(A, n, q1)
-                else:
-                    for j in range(n):
-                        q1[j] /= m.diag_a[j]
-            if not final:
-                change = 0.0
-                collide = False
+            iters += 1
+            for j in range(n):
+                q1[j] = rhs0[j]
             for c in range(n_cars):
-                # interface displacements w = G q + wc and the car DOF for the solution
-                # q1: in the iteration only what the LIM forces need (the motor DOF, G q and
-                # G' q), in the final pass (same q1) G'' q and every DOF
+                # ubar, fc: the car's DOF and interface forces for q_{n+1} = 0 with the
+                # current LIM forces (through the motor columns of Khat_inv, Q Khat_inv)
+                for i in range(nf):
+                    ubar[c, i] = ubar0[c, i]
+                for i in range(ni):
+                    fc[c, i] = fc0[c, i]
+                for k in range(nm):
+                    for j in range(3):
+                        f = lim_u[c, k, j]
+                        for i in range(nf):
+                            ubar[c, i] += KB[k, j, i] * f
+                        for i in range(ni):
+                            fc[c, i] -= QKB[k, j, i] * f
+                for k in range(nm):
+                    fc[c, motor_iface[k, 0]] += lim_w[c, k, 0] - m.lim_f0
+                    fc[c, motor_iface[k, 1]] += lim_w[c, k, 1]
+                for k in range(ni):
+                    if onb[c, k]:
+                        f = fc[c, k]
+                        for j in range(_u(comp_start[iface_comp[k]]), _u(n)):
+                            q1[j] += G[c, k, 0, j] * f
+            if n_on_total > 0:
+                _lu_solve(A, n, q1)
+            else:
+                for j in range(n):
+                    q1[j] /= m.diag_a[j]
+            change = 0.0
+            collide = False
+            for c in range(n_cars):
+                # interface displacements w = G q + wc and the car DOF for the solution q1,
+                # u = ubar - P_K w_q - P_C w_q' (w_q, w_q' the parts through q1, 0 off the
+                # bridge)
+                for i in range(nf):
+                    u1[c, i] = ubar[c, i]
                 for k in range(ni):
                     if onb[c, k]:
                         j0 = comp_start[iface_comp[k]]
-                        if final:
-                            gq[c, k, 2] = _dot4(G, c, k, 2, q1, j0, n)
-                        else:
-                            gq[c, k, 0] = _dot4(G, c, k, 0, q1, j0, n)
-                            gq[c, k, 1] = _dot4(G, c, k, 1, q1, j0, n)
-                    elif not final:
+                        g0 = _dot4(G, c, k, 0, q1, j0, n)
+                        g1 = _dot4(G, c, k, 1, q1, j0, n)
+                        gq[c, k, 0] = g0
+                        gq[c, k, 1] = g1
+                        wv = a1 * g0 + v * g1
+                        for i in range(nf):
+                            u1[c, i] -= P_K[k, i] * g0 + P_C[k, i] * wv
+                    else:
                         gq[c, k, 0] = 0.0
                         gq[c, k, 1] = 0.0
                         gq[c, k, 2] = 0.0
-                    if not final:
-                        w1v[c, k] = gq[c, k, 0] + wc[c, k, 0]
-                    if onb[c, k]:
-                        wq[0, k] = gq[c, k, 0]
-                        wq[1, k] = a1 * gq[c, k, 0] + v * gq[c, k, 1]
-                    else:
-                        wq[0, k] = 0.0
-                        wq[1, k] = 0.0
-                n_dof = nf if final else 3 * nm
-                for d in range(n_dof):
-                    i = d if final else motor_dofs[d // 3, d % 3]
-                    # u_i = ubar_i - P_K w_q - P_C w_q'
-                    acc = ubar[c, i]
-                    for k in range(ni):
-                        acc -= P_K[i, k] * wq[0, k] + P_C[i, k] * wq[1, k]
-                    u1[c, i] = acc
-                if final:
-                    continue
+                    w1v[c, k] = gq[c, k, 0] + wc[c, k, 0]
                 # LIM forces of the car's motors for (u1, w1)
                 for k in range(nm):
                     pz = motor_iface[k, 0]
@@ -695,15 +688,18 @@ def _advance(m, st, ws, b, currents, act_cmd, n_sub, out, lay):
                     row[lay.gap + jm] = m.lim_z0 + dz
                     row[lay.gap_min + jm] = gmin
                     row[lay.lim_force + jm] = F
-            if final:
-                break
+            # the LIM forces stored now belong to (u1, w1); the accepted step used the
+            # previous iterate, within the tolerance
             if nm == 0 or change <= tol:
                 converged = True
-            it += 1
-            if converged or it >= m.lim_maxit:
-                # the LIM forces stored now belong to (u1, w1); the accepted step used the
-                # previous iterate, within the tolerance
-                final = True
+                break
+            if iters >= m.lim_maxit:
+                break
+        # G'' q of the accepted solution, for the interface forces
+        for c in range(n_cars):
+            for k in range(ni):
+                if onb[c, k]:
+                    gq[c, k, 2] = _dot4(G, c, k, 2, q1, comp_start[iface_comp[k]], n)
 
         # Newmark update
         for j in range(n):
