@@ -134,6 +134,24 @@ def test_reward_is_minus_the_weighted_sum_of_its_terms():
         assert all(info[f"reward_{k}"] >= 0.0 for k in TERMS)
 
 
+def test_info_reads_every_key_from_its_column():
+    """The info dict is written out by hand: each key must come from the evaluation-output
+    column of its name, and no key may be missing or extra."""
+    from limenv.env._kernels import FIELDS
+    from limenv.env.core import info_from_row
+    from limenv.env.reward import COSTS, SIGNALS
+
+    info = info_from_row([float(i) for i in range(len(FIELDS))], 70.0)
+    plain = {f"reward_{k}": k for k in TERMS} | {"cost": "cost"} | {
+        k: k for k in (*SIGNALS, "t", "x_front", "status", "action_clipped")}
+    assert set(info) == set(plain) | {"costs", "speed_kmh"}
+    for key, field in plain.items():
+        assert info[key] == FIELDS.index(field), key
+    assert info["costs"] == {k: FIELDS.index(f"cost_{k}") for k in COSTS}
+    assert type(info["status"]) is int and type(info["action_clipped"]) is int
+    assert info["speed_kmh"] == 70.0
+
+
 def naive_observation(e) -> np.ndarray:
     """The observation as its definition states it: the concatenated source vector of
     ``SourceLayout``, each entry picked, offset, scaled, clipped, NaN set to 0."""
@@ -153,7 +171,7 @@ def test_one_call_step_equals_the_step_by_step_path(observation):
     """The compiled one-call control step (``PassageBatch.step``) against its twin, the
     separate calls it stands for (controls, physics steps, evaluation) and the observation
     computed naively from its definition: equal bit for bit, with random actions of every
-    kind, to the end of the passage (whose last step is shorter)."""
+    kind, some clipped, to the end of the passage (whose last step is shorter)."""
     fused, twin = (gym.make(ID, control="both", observation=observation, **SHORT).unwrapped
                    for _ in range(2))
     rng = np.random.default_rng(3)
@@ -161,12 +179,14 @@ def test_one_call_step_equals_the_step_by_step_path(observation):
         env.reset(seed=5)
     e1, e2 = fused._engine, twin._engine
     for _ in range(fused.episode_steps):
-        a = rng.uniform(-1.2, 1.2, (1, e1.n_action)).clip(-1, 1)
-        got = e1.step(a)
+        raw = rng.uniform(-1.2, 1.2, (1, e1.n_action))
+        got = e1.step(raw.copy())  # clips in place
+        a = raw.clip(-1, 1)
+        clipped = (np.abs(raw) > 1).sum(axis=1)
         e2.set_controls(a)
         e2.advance()  # also the last, shorter step of the passage
-        want = (*e2.evaluate_arrays(a), naive_observation(e2))
-        np.testing.assert_array_equal(e2.observe(), want[-1])
+        want = (*e2.evaluate_arrays(a, clipped), naive_observation(e2), clipped)
+        np.testing.assert_array_equal(e2.observe(), want[-2])
         for x, y in zip(got, want, strict=True):
             np.testing.assert_array_equal(x, y)
         np.testing.assert_array_equal(e1.rows, e2.rows)

@@ -7,7 +7,7 @@ are their Python callers and define the meaning of every column.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from limenv.sim.kernel import _advance
 
@@ -15,8 +15,10 @@ from limenv.sim.kernel import _advance
 FIELDS = ("carbody_acc", "gap", "qp", "qp_max", "dpp_max", "gap_min", "gap_max",
           "deck_vertical_displacement", "deck_vertical_acceleration",
           "deck_lateral_displacement", "deck_lateral_acceleration", "carbody_acc_max",
-          "cost_qp", "cost_dpp", "cost_gap", "cost", "wheel_lift", "effort", "failure")
+          "cost_qp", "cost_dpp", "cost_gap", "cost", "wheel_lift", "effort", "failure",
+          "t", "x_front", "status", "action_clipped")
 TERM_COLUMNS = (0, 1, 2, 17, 18)  # carbody_acc, gap, qp, effort, failure (reward.TERMS)
+STEP_COLUMNS = 19  # first of t, x_front (end of the step), solver status, clipped actions
 
 
 @njit(cache=True)
@@ -147,82 +149,97 @@ def close_steps(out, actions, status, taken, n_phys, steps, substeps, max_steps,
 
 
 @njit(cache=True)
-def scan_actions(a):
-    """0 when every entry of ``a`` (2-D) lies in [-1, 1], 1 when some finite ones lie
-    outside, 2 when one is NaN or infinite."""
-    code = 0
+def clip_actions(a, clipped):
+    """Actions ``a`` (B, n) clipped to [-1, 1] in place, with the number of clipped entries
+    of each row in ``clipped`` (B,). Returns 1 when a NaN or infinite entry leaves ``a``
+    and ``clipped`` untouched, else 0."""
     for i in range(a.shape[0]):
         for j in range(a.shape[1]):
+            if not np.isfinite(a[i, j]):
+                return 1
+    for i in range(a.shape[0]):
+        n = 0
+        for j in range(a.shape[1]):
             x = a[i, j]
-            if not np.isfinite(x):
-                return 2
-            if x > 1.0 or x < -1.0:
-                code = 1
-    return code
+            if x > 1.0:
+                a[i, j] = 1.0
+                n += 1
+            elif x < -1.0:
+                a[i, j] = -1.0
+                n += 1
+        clipped[i] = n
+    return 0
 
 
 @njit(cache=True, inline="always")
-def _source_value(b, i, off, last_row, u, ud, udd, f_act, currents, q, qd, speed):
-    """Element ``i`` of passage ``b``'s source vector (``observation.SourceLayout``) read
-    from the arrays it is made of; ``off``: the block offsets in ``SourceLayout.BLOCKS``
-    order."""
-    if i < off[1]:
-        return last_row[b, i]
-    for blk, arr in ((1, u), (2, ud), (3, udd)):
-        if i < off[blk + 1]:
-            k = i - off[blk]
-            return arr[b, k // arr.shape[2], k % arr.shape[2]]
-    if i < off[5]:
-        k = i - off[4]
-        return f_act[b, k // f_act.shape[2], k % f_act.shape[2]]
-    if i < off[6]:
-        return currents[b, i - off[5]]
-    if i < off[7]:
-        return q[b, i - off[6]]
-    if i < off[8]:
-        return qd[b, i - off[7]]
-    return speed[b]
-
-
-@njit(cache=True, inline="always")
-def _observe(last_row, u, ud, udd, f_act, currents, q, qd, speed, src_off, index, offset, scale,
+def _observe(last_row, u, ud, udd, f_act, currents, q, qd, speed, block, pos, offset, scale,
              bound, out):
-    for b in range(out.shape[0]):
-        for i in range(index.shape[0]):
-            x = _source_value(b, index[i], src_off, last_row, u, ud, udd, f_act, currents, q, qd,
-                              speed)
+    # the per-car blocks as (B, -1) views of the C-contiguous state arrays
+    B = out.shape[0]
+    u2 = u.reshape((B, -1))
+    ud2 = ud.reshape((B, -1))
+    udd2 = udd.reshape((B, -1))
+    fa2 = f_act.reshape((B, -1))
+    for b in range(B):
+        for i in range(block.shape[0]):
+            k = block[i]
+            p = pos[i]
+            if k == 0:
+                x = last_row[b, p]
+            elif k == 1:
+                x = u2[b, p]
+            elif k == 2:
+                x = ud2[b, p]
+            elif k == 3:
+                x = udd2[b, p]
+            elif k == 4:
+                x = fa2[b, p]
+            elif k == 5:
+                x = currents[b, p]
+            elif k == 6:
+                x = q[b, p]
+            elif k == 7:
+                x = qd[b, p]
+            else:
+                x = speed[b]
             out[b, i] = _bounded((x - offset[i]) * scale[i], bound)
 
 
 @njit(cache=True)
-def observe_passages(last_row, u, ud, udd, f_act, currents, q, qd, speed, src_off, index,
-                     offset, scale, bound, out):
-    """out[b, i] = clip((source[b, index[i]] - offset[i]) * scale[i], -bound, bound), NaN -> 0,
-    with the source vector of ``observation.SourceLayout`` read in place from the last
-    output rows, the solver state (u, u', u'', actuator forces, q, q'), the current factors
-    and the speeds."""
-    _observe(last_row, u, ud, udd, f_act, currents, q, qd, speed, src_off, index, offset, scale,
+def observe_passages(last_row, u, ud, udd, f_act, currents, q, qd, speed, block, pos, offset,
+                     scale, bound, out):
+    """out[b, i] = clip((source[b, i] - offset[i]) * scale[i], -bound, bound), NaN -> 0, where
+    source[b, i] is element ``pos[i]`` of block ``block[i]`` of passage ``b``'s source
+    vector (``observation.SourceLayout.BLOCKS``: the last output row, u, u', u'', actuator
+    forces, current factors, q, q', speed), read in place from those arrays."""
+    _observe(last_row, u, ud, udd, f_act, currents, q, qd, speed, block, pos, offset, scale,
              bound, out)
 
 
-@njit(cache=True, nogil=True)
-def step_passages(m, st, ws, currents, forces, n_sub, substeps, rows, lay, done, actions,
-                  act_limits, current_delta, n_susp, n_motor, taken, steps, last_row, cols, ref,
-                  cap, dpp_failure, ev_out, status_out, n_phys, max_steps, weights, reward,
-                  terminated, truncated, src_off, obs_index, obs_offset, obs_scale, bound,
-                  obs_out):
-    """One control step of every passage of a batch in one call: the controls from the
-    actions, ``n_sub`` physics steps (``limenv.sim.kernel``; the control step has
-    ``substeps``, a passage's last one may have fewer), then as ``PassageBatch`` does it
-    step by step: the evaluation (``evaluate_steps``, ``close_steps``) and the observation
-    (``observe_passages``)."""
-    B = st.q.shape[0]
-    for b in range(B):
+@njit(cache=True, inline="always")
+def _controls(actions, clipped, act_limits, current_delta, n_susp, n_motor, forces, currents):
+    """The actions clipped (1: a non-finite one, nothing changed), then the force commands
+    and current factors from them."""
+    if clip_actions(actions, clipped):
+        return 1
+    for b in range(actions.shape[0]):
         for j in range(n_susp):
             forces[b, j] = actions[b, j] * act_limits[j]
         for j in range(n_motor):
             currents[b, j] = 1.0 + current_delta * actions[b, n_susp + j]
-        done[b] = _advance(m, st, ws, b, currents[b], forces[b], n_sub, rows[b], lay)
+    return 0
+
+
+@njit(cache=True, inline="always")
+def _close_passages(m, st, currents, substeps, rows, lay, done, actions, taken, steps, last_row,
+                    cols, ref, cap, dpp_failure, ev_out, status_out, n_phys, max_steps, weights,
+                    reward, terminated, truncated, obs_block, obs_pos, obs_offset, obs_scale,
+                    bound, obs_out, clipped):
+    """After the physics steps: the last rows, step counts and status, the evaluation
+    (``evaluate_steps``, ``close_steps``, then the step's time, position, status and clipped
+    actions) and the observation (``observe_passages``)."""
+    B = rows.shape[0]
+    for b in range(B):
         for j in range(rows.shape[2]):
             last_row[b, j] = rows[b, done[b] - 1, j]
         taken[b] += done[b]
@@ -231,5 +248,54 @@ def step_passages(m, st, ws, currents, forces, n_sub, substeps, rows, lay, done,
     evaluate_steps(rows, done, cols, ref, cap, dpp_failure, ev_out)
     close_steps(ev_out, actions, status_out, taken, n_phys, steps, substeps, max_steps, weights,
                 reward, terminated, truncated)
-    _observe(last_row, st.u, st.ud, st.udd, st.f_act, currents, st.q, st.qd, m.speed, src_off,
-             obs_index, obs_offset, obs_scale, bound, obs_out)
+    for b in range(B):
+        ev_out[b, STEP_COLUMNS] = last_row[b, lay.t]
+        ev_out[b, STEP_COLUMNS + 1] = last_row[b, lay.x_front]
+        ev_out[b, STEP_COLUMNS + 2] = status_out[b]
+        ev_out[b, STEP_COLUMNS + 3] = clipped[b]
+    _observe(last_row, st.u, st.ud, st.udd, st.f_act, currents, st.q, st.qd, m.speed, obs_block,
+             obs_pos, obs_offset, obs_scale, bound, obs_out)
+
+
+@njit(cache=True, nogil=True)
+def step_passages(m, st, ws, currents, forces, n_sub, substeps, rows, lay, done, actions,
+                  act_limits, current_delta, n_susp, n_motor, taken, steps, last_row, cols, ref,
+                  cap, dpp_failure, ev_out, status_out, n_phys, max_steps, weights, reward,
+                  terminated, truncated, obs_block, obs_pos, obs_offset, obs_scale, bound,
+                  obs_out, clipped):
+    """One control step of every passage of a batch in one call: the actions clipped
+    (``clip_actions``; a non-finite one returns 1 before anything changes), the controls
+    from them, ``n_sub`` physics steps (``limenv.sim.kernel``; the control step has
+    ``substeps``, a passage's last one may have fewer), then as ``PassageBatch`` does it
+    step by step: the evaluation (``evaluate_steps``, ``close_steps``, then the step's
+    time, position, status and clipped actions) and the observation (``observe_passages``).
+    Returns 0."""
+    if _controls(actions, clipped, act_limits, current_delta, n_susp, n_motor, forces,
+                 currents):
+        return 1
+    for b in range(st.q.shape[0]):
+        done[b] = _advance(m, st, ws, b, currents[b], forces[b], n_sub, rows[b], lay)
+    _close_passages(m, st, currents, substeps, rows, lay, done, actions, taken, steps, last_row,
+                    cols, ref, cap, dpp_failure, ev_out, status_out, n_phys, max_steps, weights,
+                    reward, terminated, truncated, obs_block, obs_pos, obs_offset, obs_scale,
+                    bound, obs_out, clipped)
+    return 0
+
+
+@njit(cache=True, parallel=True, nogil=True)
+def step_passages_parallel(m, st, ws, currents, forces, n_sub, substeps, rows, lay, done,
+                           actions, act_limits, current_delta, n_susp, n_motor, taken, steps,
+                           last_row, cols, ref, cap, dpp_failure, ev_out, status_out, n_phys,
+                           max_steps, weights, reward, terminated, truncated, obs_block, obs_pos,
+                           obs_offset, obs_scale, bound, obs_out, clipped):
+    """``step_passages`` with the physics steps of the passages spread over the CPU cores."""
+    if _controls(actions, clipped, act_limits, current_delta, n_susp, n_motor, forces,
+                 currents):
+        return 1
+    for b in prange(st.q.shape[0]):
+        done[b] = _advance(m, st, ws, b, currents[b], forces[b], n_sub, rows[b], lay)
+    _close_passages(m, st, currents, substeps, rows, lay, done, actions, taken, steps, last_row,
+                    cols, ref, cap, dpp_failure, ev_out, status_out, n_phys, max_steps, weights,
+                    reward, terminated, truncated, obs_block, obs_pos, obs_offset, obs_scale,
+                    bound, obs_out, clipped)
+    return 0

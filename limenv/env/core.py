@@ -7,63 +7,45 @@ import os
 import numpy as np
 from gymnasium import Env, spaces
 
-from limenv.compiled import FastCall
-from limenv.env._kernels import FIELDS, scan_actions
 from limenv.env.config import EnvConfig
 from limenv.env.engine import PassageBatch, check_options
 from limenv.env.observation import OBS_BOUND
-from limenv.env.reward import COSTS, SIGNALS, TERMS
 from limenv.sim import Results
 
-_scan_actions = FastCall(scan_actions)
 
+def check_actions(action, shape: tuple[int, ...]) -> np.ndarray:
+    """``action`` as a fresh float64 C array of shape ``shape``, viewed as rows
+    (-1, shape[-1]) (``PassageBatch.step`` then clips it in place and rejects NaN/inf).
 
-def check_actions(action, shape: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
-    """Actions as float64 clipped to [-1, 1] and the number of clipped entries per row.
-
-    Raises ValueError for a wrong shape or non-finite entries."""
-    if type(action) is np.ndarray and action.shape == shape:
-        a = action.astype(np.float64, order="C")  # the common case: a fresh C array
+    Raises ValueError for a wrong shape or entries that are not numbers."""
+    if type(action) is np.ndarray and action.shape == shape and action.dtype.kind == "f":
+        a = action.astype(np.float64, order="C")  # the common case; always a copy
     else:
         try:
-            a = np.ascontiguousarray(action, dtype=np.float64)
+            a = np.array(action, dtype=np.float64, order="C")
         except (TypeError, ValueError):
             raise ValueError(f"action must be an array of floats of shape {shape}, "
                              f"got {action!r}") from None
         if a.shape != shape:
             raise ValueError(f"action must have shape {shape}, got {a.shape}")
-    a2 = a.reshape(-1, shape[-1])
-    code = _scan_actions(a2) if a2.size else 0
-    if code == 0:  # nothing to clip
-        return a2, np.zeros(a2.shape[0], dtype=np.int64)
-    if code == 2:
-        raise ValueError(f"action must be finite, got {a!r}")
-    clipped = (np.abs(a2) > 1.0).sum(axis=1)
-    return np.clip(a2, -1.0, 1.0), clipped
+    return a.reshape(-1, shape[-1])
 
 
-# (info key, column of the evaluation output) of the info dict
-_TERM_COLUMNS = tuple((f"reward_{k}", FIELDS.index(k)) for k in TERMS)
-_COST_COLUMNS = tuple((k, FIELDS.index(f"cost_{k}")) for k in COSTS)
-_SIGNAL_COLUMNS = tuple((k, FIELDS.index(k)) for k in SIGNALS)
-_COST = FIELDS.index("cost")
-
-
-def info_from_row(row: list, status: int, t: float, x_front: float, speed_kmh: float,
-                  clipped: int) -> dict:
+def info_from_row(r: list, speed_kmh: float) -> dict:
     """The info dict of one passage (fresh plain Python values) from its row of the
-    evaluation output (``tolist()``) and its status, time, position and speed."""
-    info = {k: row[i] for k, i in _TERM_COLUMNS}
-    info["cost"] = row[_COST]
-    info["costs"] = {k: row[i] for k, i in _COST_COLUMNS}
-    for k, i in _SIGNAL_COLUMNS:
-        info[k] = row[i]
-    info["action_clipped"] = int(clipped)
-    info["status"] = int(status)
-    info["t"] = t
-    info["x_front"] = x_front
-    info["speed_kmh"] = speed_kmh
-    return info
+    evaluation output (``tolist()``; columns ``FIELDS``, checked by the tests) and its
+    speed. Written out as one dict display: building it costs a few us a step."""
+    return {
+        "reward_carbody_acc": r[0], "reward_gap": r[1], "reward_qp": r[2],
+        "reward_effort": r[17], "reward_failure": r[18],
+        "cost": r[15], "costs": {"qp": r[12], "dpp": r[13], "gap": r[14]},
+        "qp_max": r[3], "dpp_max": r[4], "gap_min": r[5], "gap_max": r[6],
+        "deck_vertical_displacement": r[7], "deck_vertical_acceleration": r[8],
+        "deck_lateral_displacement": r[9], "deck_lateral_acceleration": r[10],
+        "carbody_acc_max": r[11],
+        "action_clipped": int(r[22]), "status": int(r[21]), "t": r[19], "x_front": r[20],
+        "speed_kmh": speed_kmh,
+    }
 
 
 # render_mode="rerun": where the episode recordings go (limenv.logging.EpisodeRecorder)
@@ -249,6 +231,7 @@ class LimBridgeEnv(Env):
         super().reset(seed=seed)
         opts = check_options(options)
         self._engine.reset(0, self.np_random, opts)
+        self._speed_kmh = float(self._engine.speed_kmh[0])
         self._stepped = False
         self._over = False
         obs, info = self._engine.observe()[0], self._engine.reset_info(0)
@@ -259,16 +242,13 @@ class LimBridgeEnv(Env):
     def step(self, action):
         if self._over:
             raise RuntimeError("the episode is over: call reset() before step()")
-        a, clipped = check_actions(action, self.action_space.shape)
+        a = check_actions(action, self.action_space.shape)
         e = self._engine
-        reward, out, status, terminated, truncated, obs = e.step(a)
+        reward, out, status, terminated, truncated, obs, clipped = e.step(a)
         self._stepped = True
         term, trunc = bool(terminated[0]), bool(truncated[0])
         self._over = term or trunc
-        lay = self.batch.layout
-        last = e.last_row[0]
-        info = info_from_row(out[0].tolist(), status[0], float(last[lay.t]),
-                             float(last[lay.x_front]), float(e.speed_kmh[0]), clipped[0])
+        info = info_from_row(out[0].tolist(), self._speed_kmh)
         obs, rew = obs[0], float(reward[0])
         if self._recorder is not None:
             self._recorder.on_step(self, a, obs, rew, term, trunc, info)

@@ -12,7 +12,15 @@ from dataclasses import replace
 import numpy as np
 
 from limenv.compiled import FastCall
-from limenv.env._kernels import FIELDS, close_steps, observe_passages, step_passages
+from limenv.env._kernels import (
+    FIELDS,
+    STEP_COLUMNS,
+    clip_actions,
+    close_steps,
+    observe_passages,
+    step_passages,
+    step_passages_parallel,
+)
 from limenv.env.config import EnvConfig, _band, _load_cases, _speed_range, check_irregularity
 from limenv.env.observation import OBS_BOUND, ObservationMap
 from limenv.env.reward import DPP_FAILURE, TERM_CAP, TERMS, StepEvaluator, max_step_cost
@@ -20,8 +28,8 @@ from limenv.sim import BatchSimulator
 from limenv.sim.kernel import STATUS_OK
 
 RESET_OPTIONS = ("speed_kmh", "load", "irregularity", "band")
+_clip_actions = FastCall(clip_actions)
 _close_steps = FastCall(close_steps)
-_step_passages = FastCall(step_passages)
 _observe_passages = FastCall(observe_passages)
 _STATE_FIELDS = ("q", "qd", "qdd", "u", "ud", "udd", "t", "f_act", "lim_u", "lim_w", "status")
 
@@ -79,6 +87,7 @@ class PassageBatch:
                                     if cfg.w_failure is None else cfg.w_failure)}
         self._weight_array = np.array([self.weights[k] for k in TERMS])
         self._max_steps = -1 if cfg.max_episode_steps is None else int(cfg.max_episode_steps)
+        self._step_passages = FastCall(step_passages_parallel if parallel else step_passages)
         self.currents = np.ones((n, sim.n_motors))
         self.forces = np.zeros((n, sim.n_actuators))
         self.rows = np.zeros((n, self.substeps, sim.layout.width))
@@ -191,13 +200,14 @@ class PassageBatch:
         st, om = self.sim.state, self.obs_map
         out = np.empty((self.size, om.size), dtype=np.float32)
         _observe_passages(self.last_row, st.u, st.ud, st.udd, st.f_act, self.currents, st.q,
-                          st.qd, self.sim.model.speed, om.src_off, om.index, om.offset, om.scale,
+                          st.qd, self.sim.model.speed, om.block, om.pos, om.offset, om.scale,
                           OBS_BOUND, out)
         return out
 
-    def evaluate_arrays(self, actions: np.ndarray):
+    def evaluate_arrays(self, actions: np.ndarray, clipped: np.ndarray):
         """Reward (B,), evaluation output (B, len(FIELDS)), status (B,), terminated (B,)
-        and truncated (B,) of the step just taken."""
+        and truncated (B,) of the step just taken with ``actions`` (``clipped`` entries of
+        each row were clipped)."""
         out = self.evaluator(self.rows, self.done)
         B = self.size
         reward = np.empty(B)
@@ -206,25 +216,32 @@ class PassageBatch:
         status = self.sim.state.status.copy()
         _close_steps(out, actions, status, self.taken, self.n_phys, self.steps, self.substeps,
                      self._max_steps, self._weight_array, reward, terminated, truncated)
+        lay = self.sim.layout
+        out[:, STEP_COLUMNS] = self.last_row[:, lay.t]
+        out[:, STEP_COLUMNS + 1] = self.last_row[:, lay.x_front]
+        out[:, STEP_COLUMNS + 2] = status
+        out[:, STEP_COLUMNS + 3] = clipped
         return reward, out, status, terminated, truncated
 
-    def info_arrays(self, out: np.ndarray, status: np.ndarray) -> dict:
-        """The evaluation output as named arrays, with status, time, position and speed."""
+    def info_arrays(self, out: np.ndarray, status: np.ndarray, clipped: np.ndarray) -> dict:
+        """The evaluation output as named arrays, with the integer status and clipped
+        counts and the speed."""
         ev = {k: out[:, i] for i, k in enumerate(FIELDS)}
         ev["status"] = status
-        ev["t"] = self.last_row[:, self.sim.layout.t].copy()
-        ev["x_front"] = self.last_row[:, self.sim.layout.x_front].copy()
+        ev["action_clipped"] = clipped
         ev["speed_kmh"] = self.speed_kmh.copy()
         return ev
 
     def step(self, actions: np.ndarray):
-        """One control step with ``actions`` (B, n_action) in [-1, 1], as ``set_controls``,
-        ``advance``, ``evaluate_arrays`` and ``observe`` in turn. Returns reward, evaluation
-        output, status, terminated, truncated and the observations.
+        """One control step with ``actions`` (B, n_action), a float64 C array of the caller's
+        own: first clipped to [-1, 1] in place (``ValueError`` for a NaN or infinite entry,
+        before anything changes), then as ``set_controls``, ``advance``, ``evaluate_arrays``
+        and ``observe`` in turn. Returns reward, evaluation output, status, terminated,
+        truncated, the observations and the clipped entries per passage.
 
-        For a single passage (also its last, shorter step), and for a batch stepped serially
-        while every passage has a whole control step left, all of it runs in one compiled
-        call (``step_passages``)."""
+        For a single passage (also its last, shorter step), and for a batch while every
+        passage has a whole control step left, all of it runs in one compiled call
+        (``step_passages``, or ``step_passages_parallel`` over the cores)."""
         R = self.substeps
         remaining = self.n_phys - self.taken
         n_sub = R
@@ -235,12 +252,15 @@ class PassageBatch:
                 n_sub = left
         else:
             fused = remaining.min() >= R
-        if self.sim.parallel or not fused:
+        B = self.size
+        clipped = np.empty(B, dtype=np.int64)
+        if not fused:
+            if _clip_actions(actions, clipped):
+                raise ValueError(f"action must be finite, got {actions!r}")
             self.set_controls(actions)
             self.advance()
-            reward, out, status, terminated, truncated = self.evaluate_arrays(actions)
-            return reward, out, status, terminated, truncated, self.observe()
-        B = self.size
+            reward, out, status, terminated, truncated = self.evaluate_arrays(actions, clipped)
+            return reward, out, status, terminated, truncated, self.observe(), clipped
         sim = self.sim
         out = np.zeros((B, len(FIELDS)))
         reward = np.empty(B)
@@ -249,13 +269,15 @@ class PassageBatch:
         status = np.empty(B, dtype=np.int64)
         obs = np.empty((B, self.obs_map.size), dtype=np.float32)
         ev, om = self.evaluator, self.obs_map
-        _step_passages(sim.model, sim.state, sim.ws, self.currents, self.forces, n_sub, R,
-                       self.rows, sim.layout, self.done, actions, self.act_limits,
-                       self._current_delta, self.n_susp, self.n_motor, self.taken, self.steps,
-                       self.last_row, ev.cols, ev.ref, TERM_CAP, DPP_FAILURE, out, status,
-                       self.n_phys, self._max_steps, self._weight_array, reward, terminated,
-                       truncated, om.src_off, om.index, om.offset, om.scale, OBS_BOUND, obs)
-        return reward, out, status, terminated, truncated, obs
+        if self._step_passages(sim.model, sim.state, sim.ws, self.currents, self.forces, n_sub,
+                               R, self.rows, sim.layout, self.done, actions, self.act_limits,
+                               self._current_delta, self.n_susp, self.n_motor, self.taken,
+                               self.steps, self.last_row, ev.cols, ev.ref, TERM_CAP,
+                               DPP_FAILURE, out, status, self.n_phys, self._max_steps,
+                               self._weight_array, reward, terminated, truncated, om.block,
+                               om.pos, om.offset, om.scale, OBS_BOUND, obs, clipped):
+            raise ValueError(f"action must be finite, got {actions!r}")
+        return reward, out, status, terminated, truncated, obs, clipped
 
     def reset_info(self, b: int) -> dict:
         return {"t": 0.0, "x_front": float(self.sim.x_front0),

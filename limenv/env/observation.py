@@ -116,8 +116,11 @@ class ObservationMap:
         self.index = np.array([e[1] for e in entries], dtype=np.int64)
         self.offset = np.array([e[2] for e in entries])
         self.scale = np.array([e[3] for e in entries])
-        # block offsets in SourceLayout.BLOCKS order, for the compiled reader
-        self.src_off = np.array([self.src.offset[k] for k in SourceLayout.BLOCKS], dtype=np.int64)
+        # for the compiled reader: the block (SourceLayout.BLOCKS order) of each entry and
+        # its position in the block
+        starts = np.array([self.src.offset[k] for k in SourceLayout.BLOCKS], dtype=np.int64)
+        self.block = np.searchsorted(starts, self.index, side="right") - 1
+        self.pos = self.index - starts[self.block]
 
     @staticmethod
     def _mode_peaks(coef: np.ndarray, elem_len: float) -> np.ndarray:

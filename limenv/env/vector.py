@@ -123,7 +123,7 @@ class LimBridgeVectorEnv(VectorEnv):
         return obs, self._reset_infos(mask)
 
     def step(self, actions):
-        a, clipped = check_actions(actions, self.action_space.shape)
+        a = check_actions(actions, self.action_space.shape)
         e = self._engine
         pending = self._needs_reset.copy()
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
@@ -133,9 +133,8 @@ class LimBridgeVectorEnv(VectorEnv):
                                f"{np.flatnonzero(pending).tolist()} are done: reset them first")
         else:
             stepped = np.ones(self.num_envs, dtype=bool)
-        reward, out, status, terminated, truncated, obs = e.step(a)
-        ev = e.info_arrays(out, status)
-        ev["action_clipped"] = clipped
+        reward, out, status, terminated, truncated, obs, clipped = e.step(a)
+        ev = e.info_arrays(out, status, clipped)
         finished = terminated | truncated
         infos: dict = {}
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
@@ -202,9 +201,20 @@ class LimBridgeVectorEnv(VectorEnv):
         any_step = bool(step_mask.any())
         any_reset = bool(reset_mask.any())
 
+        if everyone:  # the common case: every sub-environment stepped, none was reset
+            infos = {}
+            for key, values in flat.items():
+                if isinstance(values, dict):
+                    infos[key] = sub = {}
+                    for k, v in values.items():
+                        sub[k] = v.copy()
+                        sub[f"_{k}"] = step_mask.copy()
+                else:
+                    infos[key] = values.copy()
+                infos[f"_{key}"] = step_mask.copy()
+            return infos
+
         def one(values, key):
-            if everyone:
-                return values.copy(), step_mask.copy()
             out = np.where(step_mask, values, 0).astype(values.dtype)
             mask = step_mask.copy()
             if key in RESET_KEYS and any_reset:
