@@ -60,7 +60,7 @@ def reference():
 def test_episode_round_trip_equals_info(tmp_path, reference, monkeypatch):
     monkeypatch.delenv(ENV_VAR, raising=False)
     acts, ref = reference
-    env = RerunRecorder(_make(), tmp_path / "rec")
+    env = RerunRecorder(_make(), tmp_path / "rec", physics_rate=None)  # every physics step
     got = _rollout(env, acts)
     env.close()
     # recording changes nothing
@@ -98,6 +98,32 @@ def test_episode_round_trip_equals_info(tmp_path, reference, monkeypatch):
     for e in ("/world/bridge/girders", "/world/train/car_bodies", "/world/train/wheelsets",
               "/world/train/motors", "/world/track/reaction_plate"):
         assert e in entities
+
+
+def test_physics_series_at_the_default_rate_are_every_fourth_step(tmp_path, reference,
+                                                                  monkeypatch):
+    """The default 250 Hz keeps the physics steps 1, 5, 9, ... of the 1 kHz solver (their
+    values and times exactly, also across the partial writes), and the episode unchanged;
+    a rate that is not 1 kHz over a whole number is refused."""
+    monkeypatch.delenv(ENV_VAR, raising=False)
+    acts, ref = reference
+    env = RerunRecorder(_make(), tmp_path / "rec", flush_steps=7)
+    got = _rollout(env, acts)
+    env.close()
+    np.testing.assert_array_equal(np.array(got["obs"]), np.array(ref["obs"]))
+    res = env.unwrapped.results(np.concatenate(ref["rows"]))
+    path = tmp_path / "rec" / "episode-00000.rrd"
+    steps, gap = read_series(path, "/metrics/gap", timeline="step")
+    np.testing.assert_array_equal(steps, np.arange(1, res.rows.shape[0] + 1, 4))
+    np.testing.assert_array_equal(gap, res["gap"][::4, 0])
+    t, acc = read_series(path, "/metrics/carbody_acc")
+    np.testing.assert_array_equal(acc, res["carbody_acc"][::4, 0])
+    np.testing.assert_allclose(t, res.time[::4], atol=1e-9, rtol=0)
+    for bad in (300.0, 2000.0, 0.0):
+        with pytest.raises(ValueError, match="physics_rate"):
+            rec = RerunRecorder(_make(), tmp_path / "bad", physics_rate=bad)
+            rec.reset(seed=0)
+    assert not (tmp_path / "bad").exists()
 
 
 def test_disabled_by_environment_variable(tmp_path, reference, monkeypatch):
@@ -157,7 +183,7 @@ def test_exception_in_the_loop_keeps_what_was_written(tmp_path, monkeypatch):
     env.recorder.wait()
     steps, _ = read_series(path, "/env/reward", timeline="env_step")
     np.testing.assert_array_equal(steps, np.arange(1, 9))  # two writes of 4 steps
-    assert read_series(path, "/metrics/gap")[1].shape[0] == 80  # 10 physics steps each
+    assert read_series(path, "/metrics/gap")[1].shape[0] == 20  # 80 physics steps at 250 Hz
     del env
     gc.collect()
     steps, _ = read_series(path, "/env/reward", timeline="env_step")
@@ -188,7 +214,7 @@ def test_uncaught_exception_leaves_complete_file(tmp_path):
     path = tmp_path / "rec" / "episode-00000.rrd"
     steps, _ = read_series(path, "/env/reward", timeline="env_step")
     np.testing.assert_array_equal(steps, np.arange(1, 11))
-    assert read_series(path, "/metrics/gap")[1].shape[0] == 100
+    assert read_series(path, "/metrics/gap")[1].shape[0] == 25  # 100 physics steps, 250 Hz
 
 
 def test_render_mode_rerun_records_each_episode(tmp_path, reference, monkeypatch):
@@ -203,7 +229,7 @@ def test_render_mode_rerun_records_each_episode(tmp_path, reference, monkeypatch
     np.testing.assert_array_equal(np.array(out["obs"]), np.array(ref["obs"]))
     path = tmp_path / "episode-00000.rrd"
     assert path.exists()
-    rows = np.concatenate(ref["rows"])
+    rows = np.concatenate(ref["rows"])[::4]  # the default physics_rate, 250 Hz
     times, gap = read_series(path, "/metrics/gap")
     np.testing.assert_allclose(times, rows[:, 0], atol=1e-9)
     assert gap.shape[0] == rows.shape[0]

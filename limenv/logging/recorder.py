@@ -12,8 +12,11 @@ every numeric ``info`` entry as a series of ``/env/info`` named by its key (nest
 as ``<key>/<sub>``; the keys of the episode's first steps; NaN where a step lacks one,
 e.g. at reset).
 For ``LimBridge-v0`` (an unwrapped env with ``batch``, ``scenario`` and ``last_outputs``)
-also every physics step's signals under ``/metrics`` (``signals`` as in
-``record_results``) and the 3-D scene under ``/world``, as ``record_results`` writes them.
+also the physics-step signals under ``/metrics`` (``signals`` as in ``record_results``) and
+the 3-D scene under ``/world``, as ``record_results`` writes them. The signals are recorded
+at ``physics_rate`` (default ``DEFAULT_PHYSICS_RATE`` = 250 Hz: every 4th step of the 1 kHz
+solver, the physics steps 1, 5, 9, ...; it keeps the 0.5-80 Hz comfort band and costs a
+quarter of the full rate); ``physics_rate=None`` records every physics step.
 
 The data are buffered and sent as columns every ``flush_steps`` control steps and at the
 episode's end, ``close()``, an exception raised by ``step``/``reset`` and interpreter exit,
@@ -49,6 +52,7 @@ ENV_VAR = "LIMENV_RERUN"
 OFF_VALUES = ("0", "off", "false", "no")
 DEFAULT_DIR = "logs/rerun"
 DEFAULT_FLUSH_STEPS = 1000  # control steps between two partial writes (10 s at 100 Hz)
+DEFAULT_PHYSICS_RATE = 250.0  # rate of the recorded physics-step signals [Hz]
 
 
 def recording_enabled() -> bool:
@@ -121,6 +125,8 @@ class _Episode:
         self.number = number
         self.base = base  # the unwrapped environment
         self.env_step = 0
+        self.phys = 0  # physics steps taken
+        self.stride = 1  # physics steps between two recorded rows
         self.reset_info = reset_info
         self.info: _InfoColumns | None = None  # the info columns, fixed at the first step
         self.ctrl: list[tuple] = []
@@ -137,8 +143,11 @@ class EpisodeRecorder:
 
     def __init__(self, path_or_dir: str | Path = DEFAULT_DIR, *,
                  magnify: float = R.DEFAULT_MAGNIFY, scene_rate: float = R.DEFAULT_SCENE_RATE,
-                 flush_steps: int = DEFAULT_FLUSH_STEPS, signals=None):
+                 flush_steps: int = DEFAULT_FLUSH_STEPS, signals=None,
+                 physics_rate: float | None = DEFAULT_PHYSICS_RATE):
         self.signals = signals
+        self.physics_rate = None if physics_rate is None else v.positive("physics_rate",
+                                                                         physics_rate)
         self.magnify = v.positive("magnify", magnify)
         self.scene_rate = v.positive("scene_rate", scene_rate)
         self.flush_steps = v.integer("flush_steps", flush_steps, 1)
@@ -177,6 +186,8 @@ class EpisodeRecorder:
             physics = (base.scenario, scene.layout_of(base.batch, base.scenario))
         labels = tuple(getattr(base, "observation_labels", ()))
         ep = _Episode(self.episode, base if physics is not None else None, info)
+        if physics is not None:
+            ep.stride = physics_stride(self.physics_rate, float(base.scenario.dt))
         ep.ctrl.append((float(info.get("t", 0.0)), 0, np.array(obs, dtype=float).ravel(),
                         None, None, None))
         self.paths.append(path)
@@ -184,6 +195,7 @@ class EpisodeRecorder:
         self._writer.submit("open", ep.number, {
             "path": str(path), "recording_id": path.stem, "magnify": self.magnify,
             "scene_rate": self.scene_rate, "signals": self.signals, "physics": physics,
+            "stride": ep.stride,
             "obs_labels": list(labels) if len(labels) == np.size(obs) else None})
 
     def on_step(self, env, action, obs, reward, terminated: bool, truncated: bool,
@@ -193,18 +205,25 @@ class EpisodeRecorder:
         ep = self._ep
         if ep is None:
             return
-        ep.env_step += 1
+        n = ep.env_step = ep.env_step + 1
         if ep.base is not None:
-            ep.rows.append(ep.base.last_outputs)  # a fresh array every step
-        if ep.info is None:
-            ep.info = _InfoColumns(ep.reset_info, info)
-            ep.ctrl[0] = ep.ctrl[0][:5] + (ep.info.row(ep.reset_info),)
-        t = float(info["t"]) if "t" in info else float(ep.env_step)
-        ep.ctrl.append((t, ep.env_step, np.array(obs), np.array(action), float(reward),
-                        ep.info.row(info)))
+            rows = ep.base.last_outputs  # a fresh array every step
+            stride = ep.stride
+            if stride > 1:  # the rows of the physics steps 1, 1 + stride, ...
+                phys = ep.phys
+                ep.phys = phys + rows.shape[0]
+                rows = rows[-phys % stride::stride]
+            ep.rows.append(rows)
+        row_of = ep.info
+        if row_of is None:
+            row_of = ep.info = _InfoColumns(ep.reset_info, info)
+            ep.ctrl[0] = ep.ctrl[0][:5] + (row_of.row(ep.reset_info),)
+        t = info.get("t", n)
+        ep.ctrl.append((t, n, obs.copy() if type(obs) is np.ndarray else np.array(obs),
+                        np.array(action), reward, row_of.row(info)))
         if terminated or truncated:
             self.finish(wait=False)
-        elif ep.env_step % self.flush_steps == 0:
+        elif n % self.flush_steps == 0:
             self.flush()
 
     def flush(self) -> None:
@@ -251,6 +270,18 @@ class EpisodeRecorder:
             pass
 
 
+def physics_stride(rate: float | None, dt: float) -> int:
+    """Physics steps between two recorded rows for ``rate`` [Hz] (None: 1)."""
+    if rate is None:
+        return 1
+    stride = round(1.0 / (rate * dt))
+    if stride < 1 or abs(stride * rate * dt - 1.0) > 1e-9:
+        raise ValueError(f"physics_rate must be the physics rate {1.0 / dt:g} Hz divided by a "
+                         f"whole number (e.g. {1.0 / dt:g}, {0.5 / dt:g}, {0.25 / dt:g}) or "
+                         f"None, got {rate!r}")
+    return stride
+
+
 def _finish_at_exit(ref: weakref.ref) -> None:
     """Interpreter exit (also after an uncaught exception): write an open episode."""
     recorder = ref()
@@ -268,10 +299,12 @@ class RerunRecorder(gym.Wrapper):
 
     def __init__(self, env: gym.Env, path_or_dir: str | Path = DEFAULT_DIR, *,
                  magnify: float = R.DEFAULT_MAGNIFY, scene_rate: float = R.DEFAULT_SCENE_RATE,
-                 flush_steps: int = DEFAULT_FLUSH_STEPS, signals=None):
+                 flush_steps: int = DEFAULT_FLUSH_STEPS, signals=None,
+                 physics_rate: float | None = DEFAULT_PHYSICS_RATE):
         super().__init__(env)
         self.recorder = (EpisodeRecorder(path_or_dir, magnify=magnify, scene_rate=scene_rate,
-                                         flush_steps=flush_steps, signals=signals)
+                                         flush_steps=flush_steps, signals=signals,
+                                         physics_rate=physics_rate)
                          if recording_enabled() else None)
 
     def reset(self, **kwargs):

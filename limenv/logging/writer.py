@@ -163,18 +163,21 @@ class RecordingWriter:
 def pack_control(steps: list) -> dict[str, np.ndarray]:
     """Arrays of buffered control steps (t, env_step, obs, action or None, reward or None,
     info row)."""
-    acted = np.array([i for i, s in enumerate(steps) if s[3] is not None], dtype=np.int64)
-    n_info = len(steps[0][5]) if steps else 0
+    if not steps:
+        return {"t": np.zeros(0), "env_step": np.zeros(0, dtype=np.int64),
+                "obs": np.zeros((0, 0)), "acted": np.zeros(0, dtype=np.int64),
+                "action": np.zeros((0, 0)), "reward": np.zeros(0), "info": np.zeros((0, 0))}
+    t, env_step, obs, action, reward, info = zip(*steps, strict=True)  # the columns
+    acted = [i for i, a in enumerate(action) if a is not None]
     return {
-        "t": np.array([s[0] for s in steps], dtype=float),
-        "env_step": np.array([s[1] for s in steps], dtype=np.int64),
-        "obs": (np.stack([np.ravel(s[2]) for s in steps]).astype(float) if steps
-                else np.zeros((0, 0))),
-        "acted": acted,
-        "action": (np.stack([np.ravel(steps[i][3]) for i in acted]).astype(float) if acted.size
-                   else np.zeros((0, 0))),
-        "reward": np.array([steps[i][4] for i in acted], dtype=float),
-        "info": (np.array([s[5] for s in steps], dtype=float).reshape(len(steps), n_info)),
+        "t": np.array(t, dtype=float),
+        "env_step": np.array(env_step, dtype=np.int64),
+        "obs": np.stack(obs).reshape(len(steps), -1).astype(float),
+        "acted": np.array(acted, dtype=np.int64),
+        "action": (np.stack([action[i] for i in acted]).reshape(len(acted), -1).astype(float)
+                   if acted else np.zeros((0, 0))),
+        "reward": np.array([reward[i] for i in acted], dtype=float),
+        "info": np.array(info, dtype=float).reshape(len(steps), len(info[0])),
     }
 
 
@@ -193,7 +196,7 @@ class _Episode:
     def __init__(self, meta: dict):
         self.meta = meta
         self.named: set[str] = set()
-        self.phys_step = 0
+        self.rows_sent = 0
         physics = meta["physics"]
         panes = R.PLOTTED if physics is not None else ()
         path = Path(meta["path"])
@@ -209,7 +212,11 @@ class _Episode:
             self.batch = _batch(scenario)
             self.scenario = scenario
             self.layout = layout
-            self.stride = R.scene_stride(float(scenario.dt), meta["scene_rate"])
+            # rows come every `rows_stride` physics steps; the scene every `stride` steps,
+            # a multiple of it
+            self.rows_stride = int(meta.get("stride", 1))
+            scene = R.scene_stride(float(scenario.dt), meta["scene_rate"])
+            self.stride = self.rows_stride * max(1, round(scene / self.rows_stride))
             R.send_static_scene(self.rec, layout)
 
     def send(self, arrays: dict[str, np.ndarray], info_keys: list[str]) -> None:
@@ -253,8 +260,8 @@ class _Episode:
         if self.meta["physics"] is None or rows.shape[0] == 0:
             return
         res = Results(rows, self.batch, self.scenario, 0)
-        steps = self.phys_step + 1 + np.arange(rows.shape[0])
-        self.phys_step += rows.shape[0]
+        steps = 1 + self.rows_stride * (self.rows_sent + np.arange(rows.shape[0]))
+        self.rows_sent += rows.shape[0]
         t = res.time
         idx = R.time_columns(t, steps, "step")
         actuators = getattr(self.batch.car, "actuator_names", ())
