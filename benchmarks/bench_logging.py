@@ -1,7 +1,7 @@
 """Cost of rerun recording: LimBridge-v0 episodes with and without ``RerunRecorder``.
 
 Paper fidelity by default (4 cars, 40 modes, 100 Hz control, whole passage, zero action),
-after compilation. The recorder writes on a thread beside the simulation, so the cost is
+after compilation. The recorder writes in a process beside the simulation, so the cost is
 measured on runs of ``--episodes`` whole episodes (reset included) back to back: a bare run
 and a recorded run that ends when the last file is on disk (``recorder.wait()``), alternately
 ``--repeats`` times so that machine load affects both alike. Reported: the median of the

@@ -168,10 +168,11 @@ def naive_observation(e) -> np.ndarray:
 
 @pytest.mark.parametrize("observation", ["sensors", "full"])
 def test_one_call_step_equals_the_step_by_step_path(observation):
-    """The compiled one-call control step (``PassageBatch.step``) against its twin, the
-    separate calls it stands for (controls, physics steps, evaluation) and the observation
-    computed naively from its definition: equal bit for bit, with random actions of every
-    kind, some clipped, to the end of the passage (whose last step is shorter)."""
+    """The compiled one-call control step (``PassageBatch.step``) against its twin: the
+    controls computed here, the separate calls it stands for (physics steps, evaluation)
+    and the observation computed naively from its definition. Equal bit for bit, with
+    random actions of every kind, some clipped, to the end of the passage (whose last step
+    is shorter)."""
     fused, twin = (gym.make(ID, control="both", observation=observation, **SHORT).unwrapped
                    for _ in range(2))
     rng = np.random.default_rng(3)
@@ -183,7 +184,9 @@ def test_one_call_step_equals_the_step_by_step_path(observation):
         got = e1.step(raw.copy())  # clips in place
         a = raw.clip(-1, 1)
         clipped = (np.abs(raw) > 1).sum(axis=1)
-        e2.set_controls(a)
+        # the controls as the action space defines them (control="both")
+        e2.forces[:] = a[:, :e2.n_susp] * e2.act_limits
+        e2.currents[:] = 1.0 + e2.cfg.current_delta * a[:, e2.n_susp:]
         e2.advance()  # also the last, shorter step of the passage
         want = (*e2.evaluate_arrays(a, clipped), naive_observation(e2), clipped)
         np.testing.assert_array_equal(e2.observe(), want[-2])

@@ -126,6 +126,13 @@ def test_physics_series_at_the_default_rate_are_every_fourth_step(tmp_path, refe
     assert not (tmp_path / "bad").exists()
 
 
+def test_unknown_signals_are_refused_when_the_recorder_is_made(tmp_path, monkeypatch):
+    monkeypatch.delenv(ENV_VAR, raising=False)
+    with pytest.raises(ValueError, match="got unknown nope"):
+        RerunRecorder(_make(), tmp_path / "rec", signals=["gap", "nope"])
+    assert not (tmp_path / "rec").exists()
+
+
 def test_disabled_by_environment_variable(tmp_path, reference, monkeypatch):
     monkeypatch.setenv(ENV_VAR, "0")
     acts, ref = reference

@@ -121,14 +121,16 @@ def _bounded(x, bound):
 
 
 @njit(cache=True)
-def close_steps(out, actions, status, taken, n_phys, steps, substeps, max_steps, weights,
-                reward, terminated, truncated):
-    """Effort, failure term, reward and episode flags of each passage's control step.
+def close_steps(out, actions, clipped, status, last_row, t_col, x_col, taken, n_phys, steps,
+                substeps, max_steps, weights, reward, terminated, truncated):
+    """Effort, failure term, reward and episode flags of each passage's control step, and
+    the step's columns from ``STEP_COLUMNS`` on (time and front-axle position from
+    ``last_row`` columns ``t_col``, ``x_col``; status; clipped actions).
 
-    out: the ``evaluate_steps`` output; actions (B, n) clipped; taken, n_phys, steps:
-    physics steps taken, of the passage, control steps so far; max_steps < 0 for none;
-    weights of the terms in ``TERM_COLUMNS`` order. reward = -(sum of weight * term),
-    summed in that order.
+    out: the ``evaluate_steps`` output; actions (B, n) clipped, ``clipped`` entries per
+    row; taken, n_phys, steps: physics steps taken, of the passage, control steps so far;
+    max_steps < 0 for none; weights of the terms in ``TERM_COLUMNS`` order.
+    reward = -(sum of weight * term), summed in that order.
     """
     n_act = actions.shape[1]
     for b in range(out.shape[0]):
@@ -146,6 +148,10 @@ def close_steps(out, actions, status, taken, n_phys, steps, substeps, max_steps,
         terminated[b] = term
         truncated[b] = (not term) and (taken[b] >= n_phys[b]
                                        or (max_steps >= 0 and steps[b] >= max_steps))
+        out[b, STEP_COLUMNS] = last_row[b, t_col]
+        out[b, STEP_COLUMNS + 1] = last_row[b, x_col]
+        out[b, STEP_COLUMNS + 2] = status[b]
+        out[b, STEP_COLUMNS + 3] = clipped[b]
 
 
 @njit(cache=True)
@@ -216,10 +222,12 @@ def observe_passages(last_row, u, ud, udd, f_act, currents, q, qd, speed, block,
              bound, out)
 
 
-@njit(cache=True, inline="always")
-def _controls(actions, clipped, act_limits, current_delta, n_susp, n_motor, forces, currents):
-    """The actions clipped (1: a non-finite one, nothing changed), then the force commands
-    and current factors from them."""
+@njit(cache=True)
+def apply_actions(actions, clipped, act_limits, current_delta, n_susp, n_motor, forces,
+                  currents):
+    """The actions clipped (``clip_actions``; 1: a non-finite one, nothing changed), then
+    the actuator force commands (the first ``n_susp`` actions times ``act_limits``) and the
+    current factors (1 + ``current_delta`` times the next ``n_motor``) from them."""
     if clip_actions(actions, clipped):
         return 1
     for b in range(actions.shape[0]):
@@ -236,25 +244,23 @@ def _close_passages(m, st, currents, substeps, rows, lay, done, actions, taken, 
                     reward, terminated, truncated, obs_block, obs_pos, obs_offset, obs_scale,
                     bound, obs_out, clipped):
     """After the physics steps: the last rows, step counts and status, the evaluation
-    (``evaluate_steps``, ``close_steps``, then the step's time, position, status and clipped
-    actions) and the observation (``observe_passages``)."""
-    B = rows.shape[0]
-    for b in range(B):
+    (``evaluate_steps``, ``close_steps``) and the observation (``observe_passages``)."""
+    for b in range(rows.shape[0]):
         for j in range(rows.shape[2]):
             last_row[b, j] = rows[b, done[b] - 1, j]
         taken[b] += done[b]
         steps[b] += 1
         status_out[b] = st.status[b]
     evaluate_steps(rows, done, cols, ref, cap, dpp_failure, ev_out)
-    close_steps(ev_out, actions, status_out, taken, n_phys, steps, substeps, max_steps, weights,
-                reward, terminated, truncated)
-    for b in range(B):
-        ev_out[b, STEP_COLUMNS] = last_row[b, lay.t]
-        ev_out[b, STEP_COLUMNS + 1] = last_row[b, lay.x_front]
-        ev_out[b, STEP_COLUMNS + 2] = status_out[b]
-        ev_out[b, STEP_COLUMNS + 3] = clipped[b]
+    close_steps(ev_out, actions, clipped, status_out, last_row, lay.t, lay.x_front, taken,
+                n_phys, steps, substeps, max_steps, weights, reward, terminated, truncated)
     _observe(last_row, st.u, st.ud, st.udd, st.f_act, currents, st.q, st.qd, m.speed, obs_block,
              obs_pos, obs_offset, obs_scale, bound, obs_out)
+
+
+# Two entry points that differ only in their loop over the passages: numba's parallel flag
+# is per function, and a cached function that calls a parallel one crashes when it is loaded
+# from the cache.
 
 
 @njit(cache=True, nogil=True)
@@ -263,15 +269,14 @@ def step_passages(m, st, ws, currents, forces, n_sub, substeps, rows, lay, done,
                   cap, dpp_failure, ev_out, status_out, n_phys, max_steps, weights, reward,
                   terminated, truncated, obs_block, obs_pos, obs_offset, obs_scale, bound,
                   obs_out, clipped):
-    """One control step of every passage of a batch in one call: the actions clipped
-    (``clip_actions``; a non-finite one returns 1 before anything changes), the controls
-    from them, ``n_sub`` physics steps (``limenv.sim.kernel``; the control step has
-    ``substeps``, a passage's last one may have fewer), then as ``PassageBatch`` does it
-    step by step: the evaluation (``evaluate_steps``, ``close_steps``, then the step's
-    time, position, status and clipped actions) and the observation (``observe_passages``).
-    Returns 0."""
-    if _controls(actions, clipped, act_limits, current_delta, n_susp, n_motor, forces,
-                 currents):
+    """One control step of every passage of a batch in one call: the actions clipped and
+    applied (``apply_actions``; a non-finite one returns 1 before anything changes),
+    ``n_sub`` physics steps (``limenv.sim.kernel``; the control step has ``substeps``, a
+    passage's last one may have fewer), then as ``PassageBatch`` does it step by step: the
+    evaluation (``evaluate_steps``, ``close_steps``) and the observation
+    (``observe_passages``). Returns 0."""
+    if apply_actions(actions, clipped, act_limits, current_delta, n_susp, n_motor, forces,
+                     currents):
         return 1
     for b in range(st.q.shape[0]):
         done[b] = _advance(m, st, ws, b, currents[b], forces[b], n_sub, rows[b], lay)
@@ -289,8 +294,8 @@ def step_passages_parallel(m, st, ws, currents, forces, n_sub, substeps, rows, l
                            max_steps, weights, reward, terminated, truncated, obs_block, obs_pos,
                            obs_offset, obs_scale, bound, obs_out, clipped):
     """``step_passages`` with the physics steps of the passages spread over the CPU cores."""
-    if _controls(actions, clipped, act_limits, current_delta, n_susp, n_motor, forces,
-                 currents):
+    if apply_actions(actions, clipped, act_limits, current_delta, n_susp, n_motor, forces,
+                     currents):
         return 1
     for b in prange(st.q.shape[0]):
         done[b] = _advance(m, st, ws, b, currents[b], forces[b], n_sub, rows[b], lay)

@@ -18,16 +18,13 @@ def check_actions(action, shape: tuple[int, ...]) -> np.ndarray:
     (-1, shape[-1]) (``PassageBatch.step`` then clips it in place and rejects NaN/inf).
 
     Raises ValueError for a wrong shape or entries that are not numbers."""
-    if type(action) is np.ndarray and action.shape == shape and action.dtype.kind == "f":
-        a = action.astype(np.float64, order="C")  # the common case; always a copy
-    else:
-        try:
-            a = np.array(action, dtype=np.float64, order="C")
-        except (TypeError, ValueError):
-            raise ValueError(f"action must be an array of floats of shape {shape}, "
-                             f"got {action!r}") from None
-        if a.shape != shape:
-            raise ValueError(f"action must have shape {shape}, got {a.shape}")
+    try:
+        a = np.array(action, dtype=np.float64, order="C")  # always a copy
+    except (TypeError, ValueError):
+        raise ValueError(f"action must be an array of floats of shape {shape}, "
+                         f"got {action!r}") from None
+    if a.shape != shape:
+        raise ValueError(f"action must have shape {shape}, got {a.shape}")
     return a.reshape(-1, shape[-1])
 
 

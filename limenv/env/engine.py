@@ -14,8 +14,7 @@ import numpy as np
 from limenv.compiled import FastCall
 from limenv.env._kernels import (
     FIELDS,
-    STEP_COLUMNS,
-    clip_actions,
+    apply_actions,
     close_steps,
     observe_passages,
     step_passages,
@@ -28,7 +27,7 @@ from limenv.sim import BatchSimulator
 from limenv.sim.kernel import STATUS_OK
 
 RESET_OPTIONS = ("speed_kmh", "load", "irregularity", "band")
-_clip_actions = FastCall(clip_actions)
+_apply_actions = FastCall(apply_actions)
 _close_steps = FastCall(close_steps)
 _observe_passages = FastCall(observe_passages)
 _STATE_FIELDS = ("q", "qd", "qdd", "u", "ud", "udd", "t", "f_act", "lim_u", "lim_w", "status")
@@ -145,13 +144,6 @@ class PassageBatch:
 
     # -- stepping ------------------------------------------------------------------
 
-    def set_controls(self, actions: np.ndarray) -> None:
-        """Actions (B, n_action) in [-1, 1] -> actuator force commands and current factors."""
-        if self.n_susp:
-            np.multiply(actions[:, :self.n_susp], self.act_limits, out=self.forces)
-        if self.n_motor:
-            self.currents[:] = 1.0 + self.cfg.current_delta * actions[:, self.n_susp:]
-
     def _save(self, mask):
         st = self.sim.state
         return [getattr(st, f)[mask].copy() for f in _STATE_FIELDS]
@@ -214,13 +206,10 @@ class PassageBatch:
         terminated = np.empty(B, dtype=bool)
         truncated = np.empty(B, dtype=bool)
         status = self.sim.state.status.copy()
-        _close_steps(out, actions, status, self.taken, self.n_phys, self.steps, self.substeps,
-                     self._max_steps, self._weight_array, reward, terminated, truncated)
         lay = self.sim.layout
-        out[:, STEP_COLUMNS] = self.last_row[:, lay.t]
-        out[:, STEP_COLUMNS + 1] = self.last_row[:, lay.x_front]
-        out[:, STEP_COLUMNS + 2] = status
-        out[:, STEP_COLUMNS + 3] = clipped
+        _close_steps(out, actions, clipped, status, self.last_row, lay.t, lay.x_front,
+                     self.taken, self.n_phys, self.steps, self.substeps, self._max_steps,
+                     self._weight_array, reward, terminated, truncated)
         return reward, out, status, terminated, truncated
 
     def info_arrays(self, out: np.ndarray, status: np.ndarray, clipped: np.ndarray) -> dict:
@@ -234,9 +223,9 @@ class PassageBatch:
 
     def step(self, actions: np.ndarray):
         """One control step with ``actions`` (B, n_action), a float64 C array of the caller's
-        own: first clipped to [-1, 1] in place (``ValueError`` for a NaN or infinite entry,
-        before anything changes), then as ``set_controls``, ``advance``, ``evaluate_arrays``
-        and ``observe`` in turn. Returns reward, evaluation output, status, terminated,
+        own: clipped to [-1, 1] in place and applied (``ValueError`` for a NaN or infinite
+        entry, before anything changes), then ``advance``, ``evaluate_arrays`` and
+        ``observe`` in turn. Returns reward, evaluation output, status, terminated,
         truncated, the observations and the clipped entries per passage.
 
         For a single passage (also its last, shorter step), and for a batch while every
@@ -254,28 +243,30 @@ class PassageBatch:
             fused = remaining.min() >= R
         B = self.size
         clipped = np.empty(B, dtype=np.int64)
-        if not fused:
-            if _clip_actions(actions, clipped):
-                raise ValueError(f"action must be finite, got {actions!r}")
-            self.set_controls(actions)
-            self.advance()
-            reward, out, status, terminated, truncated = self.evaluate_arrays(actions, clipped)
-            return reward, out, status, terminated, truncated, self.observe(), clipped
-        sim = self.sim
-        out = np.zeros((B, len(FIELDS)))
-        reward = np.empty(B)
-        terminated = np.empty(B, dtype=bool)
-        truncated = np.empty(B, dtype=bool)
-        status = np.empty(B, dtype=np.int64)
-        obs = np.empty((B, self.obs_map.size), dtype=np.float32)
-        ev, om = self.evaluator, self.obs_map
-        if self._step_passages(sim.model, sim.state, sim.ws, self.currents, self.forces, n_sub,
-                               R, self.rows, sim.layout, self.done, actions, self.act_limits,
-                               self._current_delta, self.n_susp, self.n_motor, self.taken,
-                               self.steps, self.last_row, ev.cols, ev.ref, TERM_CAP,
-                               DPP_FAILURE, out, status, self.n_phys, self._max_steps,
-                               self._weight_array, reward, terminated, truncated, om.block,
-                               om.pos, om.offset, om.scale, OBS_BOUND, obs, clipped):
+        if fused:
+            sim, ev, om = self.sim, self.evaluator, self.obs_map
+            out = np.zeros((B, len(FIELDS)))
+            reward = np.empty(B)
+            terminated = np.empty(B, dtype=bool)
+            truncated = np.empty(B, dtype=bool)
+            status = np.empty(B, dtype=np.int64)
+            obs = np.empty((B, om.size), dtype=np.float32)
+            failed = self._step_passages(
+                sim.model, sim.state, sim.ws, self.currents, self.forces, n_sub, R, self.rows,
+                sim.layout, self.done, actions, self.act_limits, self._current_delta,
+                self.n_susp, self.n_motor, self.taken, self.steps, self.last_row, ev.cols,
+                ev.ref, TERM_CAP, DPP_FAILURE, out, status, self.n_phys, self._max_steps,
+                self._weight_array, reward, terminated, truncated, om.block, om.pos, om.offset,
+                om.scale, OBS_BOUND, obs, clipped)
+        else:
+            failed = _apply_actions(actions, clipped, self.act_limits, self._current_delta,
+                                    self.n_susp, self.n_motor, self.forces, self.currents)
+            if not failed:
+                self.advance()
+                reward, out, status, terminated, truncated = self.evaluate_arrays(actions,
+                                                                                  clipped)
+                obs = self.observe()
+        if failed:
             raise ValueError(f"action must be finite, got {actions!r}")
         return reward, out, status, terminated, truncated, obs, clipped
 

@@ -201,20 +201,9 @@ class LimBridgeVectorEnv(VectorEnv):
         any_step = bool(step_mask.any())
         any_reset = bool(reset_mask.any())
 
-        if everyone:  # the common case: every sub-environment stepped, none was reset
-            infos = {}
-            for key, values in flat.items():
-                if isinstance(values, dict):
-                    infos[key] = sub = {}
-                    for k, v in values.items():
-                        sub[k] = v.copy()
-                        sub[f"_{k}"] = step_mask.copy()
-                else:
-                    infos[key] = values.copy()
-                infos[f"_{key}"] = step_mask.copy()
-            return infos
-
         def one(values, key):
+            if everyone:
+                return values.copy(), step_mask.copy()
             out = np.where(step_mask, values, 0).astype(values.dtype)
             mask = step_mask.copy()
             if key in RESET_KEYS and any_reset:

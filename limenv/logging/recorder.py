@@ -132,6 +132,14 @@ class _Episode:
         self.ctrl: list[tuple] = []
         self.rows: list[np.ndarray] = []
 
+    def info_columns(self, *step_infos: dict) -> _InfoColumns:
+        """The info columns, fixed by the reset's and the first step's info (when the
+        episode has one) at the first call; the reset row gets its info row then."""
+        if self.info is None:
+            self.info = _InfoColumns(self.reset_info, *step_infos)
+            self.ctrl[0] = self.ctrl[0][:5] + (self.info.row(self.reset_info),)
+        return self.info
+
 
 class EpisodeRecorder:
     """Buffers episodes of an environment and writes each to its own recording.
@@ -151,11 +159,7 @@ class EpisodeRecorder:
         self.magnify = v.positive("magnify", magnify)
         self.scene_rate = v.positive("scene_rate", scene_rate)
         self.flush_steps = v.integer("flush_steps", flush_steps, 1)
-        if signals is not None and signals != "all":
-            unknown = sorted(set(signals) - set(SIGNAL_DOC))
-            if unknown:  # checked here: the writer process would report it only later
-                raise ValueError(f"signals must be names of {', '.join(SIGNAL_DOC)} or 'all'; "
-                                 f"got unknown {', '.join(unknown)}")
+        R.choose_signals(signals, SIGNAL_DOC)  # here: the writer process would tell later
         target = Path(path_or_dir)
         if target.suffix == ".rrd":
             self.directory, self.stem = target.parent, target.stem + "-"
@@ -214,10 +218,7 @@ class EpisodeRecorder:
                 ep.phys = phys + rows.shape[0]
                 rows = rows[-phys % stride::stride]
             ep.rows.append(rows)
-        row_of = ep.info
-        if row_of is None:
-            row_of = ep.info = _InfoColumns(ep.reset_info, info)
-            ep.ctrl[0] = ep.ctrl[0][:5] + (row_of.row(ep.reset_info),)
+        row_of = ep.info_columns(info)
         t = info.get("t", n)
         ep.ctrl.append((t, n, obs.copy() if type(obs) is np.ndarray else np.array(obs),
                         np.array(action), reward, row_of.row(info)))
@@ -232,12 +233,10 @@ class EpisodeRecorder:
             self._hand_over(self._ep)
 
     def _hand_over(self, ep: _Episode) -> None:
-        if ep.info is None:  # closed right after its reset
-            ep.info = _InfoColumns(ep.reset_info)
-            ep.ctrl[0] = ep.ctrl[0][:5] + (ep.info.row(ep.reset_info),)
+        keys = ep.info_columns().keys  # (closed right after its reset: the reset's keys)
         ctrl, ep.ctrl = ep.ctrl, []
         rows, ep.rows = ep.rows, []
-        self._writer.submit("send", ep.number, ctrl, rows, ep.info.keys)
+        self._writer.submit("send", ep.number, ctrl, rows, keys)
 
     def finish(self, wait: bool = True) -> None:
         """Hand over what is buffered and close the episode's recording; with ``wait``,

@@ -55,8 +55,15 @@ DEFAULT_SIGNALS = ("x_front", *PLOTTED)
 
 
 def signal_names(results, signals) -> list[str]:
-    """The signals to record: ``DEFAULT_SIGNALS``, "all", or a sequence of names."""
-    available = [n for n in results.signals.names() if n != "t"]
+    """The signals of ``results`` to record: ``DEFAULT_SIGNALS``, "all", or a sequence of
+    names."""
+    return choose_signals(signals, results.signals.names())
+
+
+def choose_signals(signals, names) -> list[str]:
+    """``signals`` (None: ``DEFAULT_SIGNALS``, "all", or a sequence) checked against the
+    signal ``names`` there are (time is always recorded, never a series)."""
+    available = [n for n in names if n != "t"]
     if signals == "all":
         return available
     chosen = list(DEFAULT_SIGNALS if signals is None else signals)
