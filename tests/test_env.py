@@ -152,6 +152,70 @@ def test_info_reads_every_key_from_its_column():
     assert info["speed_kmh"] == 70.0
 
 
+def _flat(info: dict) -> dict:
+    return {f"{k}/{s}" if isinstance(v, dict) else k: x
+            for k, v in info.items() for s, x in (v.items() if isinstance(v, dict) else [(0, v)])}
+
+
+def test_trace_records_what_the_steps_return():
+    """``start_trace``: the compiled step copies every step's observation, clipped action,
+    reward and info values, and the solver rows of the physics steps 0, 3, 6, ... of the
+    episode into the trace, equal to what ``step`` and ``last_outputs`` give; ``take``
+    empties it, a full trace records nothing more (counted), and the episode is the same
+    as without the trace."""
+    env, plain = (gym.make(ID, control="both", **SHORT) for _ in range(2))
+    base = env.unwrapped
+    with pytest.raises(RuntimeError, match="reset"):
+        base.start_trace(10)
+    for e in (env, plain):
+        e.reset(seed=4)
+    for bad in (dict(capacity=0), dict(capacity=5, stride=0), dict(capacity=2.5)):
+        with pytest.raises(ValueError, match="capacity|stride"):
+            base.start_trace(**bad)
+    trace = base.start_trace(16, stride=3)
+    assert base.tracing
+    with pytest.raises(RuntimeError, match="running"):
+        base.start_trace(16)
+    other = plain.unwrapped.start_trace(16)
+    base.stop_trace(other)  # not this env's trace: this one runs on
+    assert base.tracing
+    base.stop_trace(trace)
+    assert not base.tracing
+    plain.unwrapped.stop_trace()
+    trace = base.start_trace(16, stride=3)
+    rng = np.random.default_rng(1)
+    got, want, rows = [], [], []
+    for k in range(base.episode_steps):
+        raw = rng.uniform(-1.3, 1.3, env.action_space.shape)
+        step = env.step(raw)
+        assert all(np.array_equal(x, y) for x, y in zip(step[:4], plain.step(raw)[:4],
+                                                        strict=True))
+        want.append((step[0], raw.clip(-1, 1), step[1], _flat(step[4])))
+        rows.append(base.last_outputs)
+        if k == 52:  # full again at k = 47, 16 steps after the last take: 5 steps lost
+            assert trace.full and trace.dropped == 5
+            break
+        if trace.full and len(got) < 2:
+            got.append(trace.take())
+    assert [d["env_step"][0] for d in got] == [1, 17]
+    obs, act, rew, info = (np.array(x) for x in zip(*want[:32], strict=True))
+    np.testing.assert_array_equal(np.concatenate([d["obs"] for d in got]), obs)
+    np.testing.assert_array_equal(np.concatenate([d["action"] for d in got]), act)
+    np.testing.assert_array_equal(np.concatenate([d["reward"] for d in got]), rew)
+    values = np.concatenate([d["info"] for d in got])
+    names = list(trace.info_names)
+    assert set(names) == set(info[0])
+    for j, name in enumerate(names):
+        np.testing.assert_array_equal(values[:, j], [i[name] for i in info], err_msg=name)
+    np.testing.assert_array_equal(np.concatenate([d["t"] for d in got]), [i["t"] for i in info])
+    all_rows = np.concatenate(rows[:32])
+    np.testing.assert_array_equal(np.concatenate([d["rows"] for d in got]), all_rows[::3])
+    base.stop_trace()
+    assert not base.tracing
+    env.step(zero(env))
+    assert trace.held == 16 and trace.dropped == 5
+
+
 def naive_observation(e) -> np.ndarray:
     """The observation as its definition states it: the concatenated source vector of
     ``SourceLayout``, each entry picked, offset, scaled, clipped, NaN set to 0."""

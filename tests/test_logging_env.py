@@ -126,6 +126,58 @@ def test_physics_series_at_the_default_rate_are_every_fourth_step(tmp_path, refe
     assert not (tmp_path / "bad").exists()
 
 
+class _Same(gym.Wrapper):
+    """A wrapper that changes nothing, but one the recorder does not know as such."""
+
+
+def _recorded(path) -> dict:
+    """Every /env and /metrics series of a recording: names, times, steps and values."""
+    entities = sorted({c.entity_path for c in RrdReader(str(path)).stream().to_chunks()
+                       if c.entity_path.startswith(("/env", "/metrics"))})
+    out = {}
+    for entity in entities:
+        step = "env_step" if entity.startswith("/env") else "step"
+        out[entity] = (series_names(path, entity), *read_series(path, entity),
+                       read_series(path, entity, timeline=step)[0])
+    return out
+
+
+def test_traced_and_python_recordings_are_the_same(tmp_path, reference, monkeypatch):
+    """Behind gym.make's wrappers the compiled step records the steps (``start_trace``);
+    behind any other wrapper, or when the environment's own recorder (render_mode="rerun")
+    holds the trace, the recorder buffers what each step returns. All give the same
+    recording, entity by entity, at every partial write (``flush_steps=7``)."""
+    monkeypatch.delenv(ENV_VAR, raising=False)
+    monkeypatch.setenv("LIMENV_RERUN_DIR", str(tmp_path / "own"))
+    acts, _ = reference
+    paths, traced = [], []
+    both = RerunRecorder(gym.make("LimBridge-v0", render_mode="rerun", **ENV_KW),
+                         tmp_path / "c", flush_steps=7)
+    for env in (RerunRecorder(_make(), tmp_path / "a", flush_steps=7),
+                RerunRecorder(_Same(_make()), tmp_path / "b", flush_steps=7), both):
+        env.reset(seed=11)
+        env.step(acts[0])
+        own = env.unwrapped._recorder
+        traced.append((env.recorder._ep.trace is not None,
+                       own is not None and own._ep.trace is not None))
+        for a in acts[1:]:
+            if any(env.step(a)[2:4]):
+                break
+        env.close()
+        paths.append(env.recorder.paths[0])
+    assert traced == [(True, False), (False, False), (False, True)]
+    paths.append(tmp_path / "own" / "episode-00000.rrd")
+    want = _recorded(paths[0])
+    assert "/env/info" in want and "/metrics/gap" in want
+    for path in paths[1:]:
+        got = _recorded(path)
+        assert list(got) == list(want)
+        for entity, (names, t, vals, steps) in want.items():
+            assert got[entity][0] == names, entity
+            for a, b in zip(got[entity][1:], (t, vals, steps), strict=True):
+                np.testing.assert_array_equal(a, b, err_msg=f"{path.name} {entity}")
+
+
 def test_unknown_signals_are_refused_when_the_recorder_is_made(tmp_path, monkeypatch):
     monkeypatch.delenv(ENV_VAR, raising=False)
     with pytest.raises(ValueError, match="got unknown nope"):

@@ -238,13 +238,50 @@ def apply_actions(actions, clipped, act_limits, current_delta, n_susp, n_motor, 
     return 0
 
 
+@njit(cache=True)
+def _trace_step(rows, done, taken, actions, reward, ev_out, obs_out, t_obs, t_action, t_reward,
+                t_out, t_rows, t_count):
+    """Passage 0's step into the trace buffers (``limenv.env.trace``): its observation,
+    clipped action, reward and evaluation row, and its output rows of the physics steps
+    k = 0, s, 2 s, ... of the episode (``s = t_count[2]``; ``taken`` counts this step's).
+    A full trace (or one of capacity 0) takes nothing; a full one counts the step in
+    ``t_count[3]``."""
+    k = t_count[0]
+    if k >= t_reward.shape[0]:
+        if t_reward.shape[0] > 0:
+            t_count[3] += 1
+        return
+    for j in range(obs_out.shape[1]):
+        t_obs[k, j] = obs_out[0, j]
+    for j in range(actions.shape[1]):
+        t_action[k, j] = actions[0, j]
+    t_reward[k] = reward[0]
+    for j in range(ev_out.shape[1]):
+        t_out[k, j] = ev_out[0, j]
+    stride = t_count[2]
+    first = taken[0] - done[0]  # physics steps before this control step
+    i = (stride - first % stride) % stride
+    r = t_count[1]
+    while i < done[0] and r < t_rows.shape[0]:
+        for j in range(t_rows.shape[1]):
+            t_rows[r, j] = rows[0, i, j]
+        r += 1
+        i += stride
+    t_count[0] = k + 1
+    t_count[1] = r
+
+
 @njit(cache=True, inline="always")
 def _close_passages(m, st, currents, substeps, rows, lay, done, actions, taken, steps, last_row,
-                    cols, ref, cap, dpp_failure, ev_out, status_out, n_phys, max_steps, weights,
-                    reward, terminated, truncated, obs_block, obs_pos, obs_offset, obs_scale,
-                    bound, obs_out, clipped):
+                    ev, ev_out, status_out, n_phys, max_steps, weights, reward, terminated,
+                    truncated, ob, obs_out, clipped, tr):
     """After the physics steps: the last rows, step counts and status, the evaluation
-    (``evaluate_steps``, ``close_steps``) and the observation (``observe_passages``)."""
+    (``evaluate_steps``, ``close_steps``), the observation (``observe_passages``) and the
+    trace of passage 0 (``_trace_step``). ``ev``: cols, ref, cap, dpp_failure of
+    ``evaluate_steps``; ``ob``: block, pos, offset, scale, bound of ``observe_passages``
+    (grouped: a call of more than 30 arguments cannot be inlined)."""
+    cols, ref, cap, dpp_failure = ev
+    obs_block, obs_pos, obs_offset, obs_scale, bound = ob
     for b in range(rows.shape[0]):
         for j in range(rows.shape[2]):
             last_row[b, j] = rows[b, done[b] - 1, j]
@@ -256,6 +293,8 @@ def _close_passages(m, st, currents, substeps, rows, lay, done, actions, taken, 
                 n_phys, steps, substeps, max_steps, weights, reward, terminated, truncated)
     _observe(last_row, st.u, st.ud, st.udd, st.f_act, currents, st.q, st.qd, m.speed, obs_block,
              obs_pos, obs_offset, obs_scale, bound, obs_out)
+    _trace_step(rows, done, taken, actions, reward, ev_out, obs_out, tr.obs, tr.action,
+                tr.reward, tr.out, tr.rows, tr.count)
 
 
 # Two entry points that differ only in their loop over the passages: numba's parallel flag
@@ -268,22 +307,23 @@ def step_passages(m, st, ws, currents, forces, n_sub, substeps, rows, lay, done,
                   act_limits, current_delta, n_susp, n_motor, taken, steps, last_row, cols, ref,
                   cap, dpp_failure, ev_out, status_out, n_phys, max_steps, weights, reward,
                   terminated, truncated, obs_block, obs_pos, obs_offset, obs_scale, bound,
-                  obs_out, clipped):
+                  obs_out, clipped, tr):
     """One control step of every passage of a batch in one call: the actions clipped and
     applied (``apply_actions``; a non-finite one returns 1 before anything changes),
     ``n_sub`` physics steps (``limenv.sim.kernel``; the control step has ``substeps``, a
     passage's last one may have fewer), then as ``PassageBatch`` does it step by step: the
     evaluation (``evaluate_steps``, ``close_steps``) and the observation
-    (``observe_passages``). Returns 0."""
+    (``observe_passages``); passage 0's step goes into the trace ``tr`` (a
+    ``limenv.env.trace.Trace``; capacity 0: no trace). Returns 0."""
     if apply_actions(actions, clipped, act_limits, current_delta, n_susp, n_motor, forces,
                      currents):
         return 1
     for b in range(st.q.shape[0]):
         done[b] = _advance(m, st, ws, b, currents[b], forces[b], n_sub, rows[b], lay)
     _close_passages(m, st, currents, substeps, rows, lay, done, actions, taken, steps, last_row,
-                    cols, ref, cap, dpp_failure, ev_out, status_out, n_phys, max_steps, weights,
-                    reward, terminated, truncated, obs_block, obs_pos, obs_offset, obs_scale,
-                    bound, obs_out, clipped)
+                    (cols, ref, cap, dpp_failure), ev_out, status_out, n_phys, max_steps, weights,
+                    reward, terminated, truncated, (obs_block, obs_pos, obs_offset, obs_scale,
+                                                    bound), obs_out, clipped, tr)
     return 0
 
 
@@ -292,7 +332,7 @@ def step_passages_parallel(m, st, ws, currents, forces, n_sub, substeps, rows, l
                            actions, act_limits, current_delta, n_susp, n_motor, taken, steps,
                            last_row, cols, ref, cap, dpp_failure, ev_out, status_out, n_phys,
                            max_steps, weights, reward, terminated, truncated, obs_block, obs_pos,
-                           obs_offset, obs_scale, bound, obs_out, clipped):
+                           obs_offset, obs_scale, bound, obs_out, clipped, tr):
     """``step_passages`` with the physics steps of the passages spread over the CPU cores."""
     if apply_actions(actions, clipped, act_limits, current_delta, n_susp, n_motor, forces,
                      currents):
@@ -300,7 +340,7 @@ def step_passages_parallel(m, st, ws, currents, forces, n_sub, substeps, rows, l
     for b in prange(st.q.shape[0]):
         done[b] = _advance(m, st, ws, b, currents[b], forces[b], n_sub, rows[b], lay)
     _close_passages(m, st, currents, substeps, rows, lay, done, actions, taken, steps, last_row,
-                    cols, ref, cap, dpp_failure, ev_out, status_out, n_phys, max_steps, weights,
-                    reward, terminated, truncated, obs_block, obs_pos, obs_offset, obs_scale,
-                    bound, obs_out, clipped)
+                    (cols, ref, cap, dpp_failure), ev_out, status_out, n_phys, max_steps, weights,
+                    reward, terminated, truncated, (obs_block, obs_pos, obs_offset, obs_scale,
+                                                    bound), obs_out, clipped, tr)
     return 0

@@ -7,9 +7,12 @@ import os
 import numpy as np
 from gymnasium import Env, spaces
 
+from limenv import validation as v
+from limenv.env._kernels import FIELDS
 from limenv.env.config import EnvConfig
 from limenv.env.engine import PassageBatch, check_options
 from limenv.env.observation import OBS_BOUND
+from limenv.env.trace import StepTrace
 from limenv.sim import Results
 
 
@@ -43,6 +46,20 @@ def info_from_row(r: list, speed_kmh: float) -> dict:
         "action_clipped": int(r[22]), "status": int(r[21]), "t": r[19], "x_front": r[20],
         "speed_kmh": speed_kmh,
     }
+
+
+def _info_columns() -> dict[str, int]:
+    """The evaluation column each flat ``info`` key reads (nested dicts as
+    ``<key>/<sub>``; -1: the speed): the info of a row whose entries are their own column
+    numbers."""
+    flat = {}
+    for key, val in info_from_row([float(i) for i in range(len(FIELDS))], -1.0).items():
+        for sub, x in (val.items() if isinstance(val, dict) else [(None, val)]):
+            flat[key if sub is None else f"{key}/{sub}"] = int(x)
+    return flat
+
+
+INFO_COLUMNS = _info_columns()
 
 
 # render_mode="rerun": where the episode recordings go (limenv.logging.EpisodeRecorder)
@@ -160,7 +177,9 @@ class LimBridgeEnv(Env):
     ``env.unwrapped.batch`` is the ``BatchSimulator`` (one passage), ``last_outputs``
     the solver output rows of the last step ((physics steps, width), columns named by
     ``limenv.sim.signal_layout``), ``results(rows)`` builds ``limenv.sim.Results`` from
-    the concatenated rows of an episode.
+    the concatenated rows of an episode. ``start_trace(capacity, stride)`` makes the
+    compiled step record every step (observation, action, reward, info values, every
+    ``stride``-th solver row) into buffers, which is how episodes are recorded.
 
     ## Version history
     - v0: initial version.
@@ -259,6 +278,32 @@ class LimBridgeEnv(Env):
         if not self._stepped:
             return np.zeros((0, self.batch.layout.width))
         return e.rows[0, :e.done[0]].copy()
+
+    def start_trace(self, capacity: int, stride: int = 1) -> StepTrace:
+        """From the next step on, the compiled step also copies each control step of this
+        episode (observation, applied action, reward, ``info`` values) and the solver rows of
+        every ``stride``-th physics step into the returned ``limenv.env.trace.StepTrace``,
+        which holds ``capacity`` steps (``take()`` empties it). For recorders: one trace at
+        a time (``tracing``), ended by ``stop_trace``; RuntimeError while one runs."""
+        if not hasattr(self, "_speed_kmh"):
+            raise RuntimeError("call reset() before start_trace()")
+        if self.tracing:
+            raise RuntimeError("a trace is running: stop_trace() it first")
+        capacity = v.integer("capacity", capacity, 1)
+        stride = v.integer("stride", stride, 1)
+        e = self._engine
+        buffers = e.start_trace(capacity, capacity * -(-e.substeps // stride), stride)
+        return StepTrace(buffers, INFO_COLUMNS.keys(), INFO_COLUMNS.values(),
+                         {"speed_kmh": self._speed_kmh})
+
+    @property
+    def tracing(self) -> bool:
+        """A trace of ``start_trace`` is running."""
+        return self._engine.tracing
+
+    def stop_trace(self, trace: StepTrace | None = None) -> None:
+        """End the running trace (only if it is ``trace``, when given)."""
+        self._engine.stop_trace(None if trace is None else trace.buffers)
 
     def results(self, rows: np.ndarray) -> Results:
         """``limenv.sim.Results`` of the current episode from its concatenated output rows

@@ -23,6 +23,7 @@ from limenv.env._kernels import (
 from limenv.env.config import EnvConfig, _band, _load_cases, _speed_range, check_irregularity
 from limenv.env.observation import OBS_BOUND, ObservationMap
 from limenv.env.reward import DPP_FAILURE, TERM_CAP, TERMS, StepEvaluator, max_step_cost
+from limenv.env.trace import make_trace
 from limenv.sim import BatchSimulator
 from limenv.sim.kernel import STATUS_OK
 
@@ -102,6 +103,24 @@ class PassageBatch:
         self.steps = np.zeros(n, dtype=np.int64)
         self.scenarios = [self.base] * n
         self.speed_kmh = np.full(n, self.base.speed_kmh)
+        self.stop_trace()
+
+    def start_trace(self, capacity: int, rows: int, stride: int):
+        """Trace buffers (``limenv.env.trace``) that the one-call step fills with passage
+        0's steps from now on (one trace at a time)."""
+        self.trace = make_trace(capacity, rows, stride, self.obs_map.size, self.n_action,
+                                self.sim.layout.width)
+        return self.trace
+
+    @property
+    def tracing(self) -> bool:
+        return self.trace.reward.shape[0] > 0
+
+    def stop_trace(self, trace=None) -> None:
+        """End the trace (only if it is ``trace``, when given)."""
+        if trace is None or trace is self.trace:
+            self.trace = make_trace(0, 0, 1, self.obs_map.size, self.n_action,
+                                    self.sim.layout.width)
 
     # -- episodes ------------------------------------------------------------------
 
@@ -230,7 +249,8 @@ class PassageBatch:
 
         For a single passage (also its last, shorter step), and for a batch while every
         passage has a whole control step left, all of it runs in one compiled call
-        (``step_passages``, or ``step_passages_parallel`` over the cores)."""
+        (``step_passages``, or ``step_passages_parallel`` over the cores), which also fills
+        the trace (``start_trace``)."""
         R = self.substeps
         remaining = self.n_phys - self.taken
         n_sub = R
@@ -257,7 +277,7 @@ class PassageBatch:
                 self.n_susp, self.n_motor, self.taken, self.steps, self.last_row, ev.cols,
                 ev.ref, TERM_CAP, DPP_FAILURE, out, status, self.n_phys, self._max_steps,
                 self._weight_array, reward, terminated, truncated, om.block, om.pos, om.offset,
-                om.scale, OBS_BOUND, obs, clipped)
+                om.scale, OBS_BOUND, obs, clipped, self.trace)
         else:
             failed = _apply_actions(actions, clipped, self.act_limits, self._current_delta,
                                     self.n_susp, self.n_motor, self.forces, self.currents)

@@ -21,10 +21,16 @@ quarter of the full rate); ``physics_rate=None`` records every physics step.
 The data are buffered and sent as columns every ``flush_steps`` control steps and at the
 episode's end, ``close()``, an exception raised by ``step``/``reset`` and interpreter exit,
 so an interrupted episode leaves a readable file with what was sent. A writer process
-(``limenv.logging.writer``) builds the columns and writes the files on another core, so
-the stepping thread only copies each step's data (``EpisodeRecorder.wait()`` returns when
-all is on disk; ``close()`` and the exception and exit paths wait for it; the writer also
-finishes its files when the recording process dies). Logging reads the environment's
+(``limenv.logging.writer``) builds the columns and writes the files on another core.
+For ``LimBridge-v0`` behind ``gym.make``'s wrappers only (or recording itself with
+``render_mode="rerun"``), the environment's compiled step records each step itself
+(``start_trace``, ``limenv.env.trace``), so recording costs the stepping thread no
+per-step Python work; ``/env/action`` is then the action as applied (clipped to [-1, 1]).
+Behind other wrappers (which may change what a step returns), and for other environments,
+the recorder copies what each step returns (``/env/action``: the action passed). Both
+give the same recording of the same steps. ``EpisodeRecorder.wait()`` returns when all is
+on disk; ``close()`` and the exception and exit paths wait for it; the writer also
+finishes its files when the recording process dies. Logging reads the environment's
 outputs only (copies), so the simulation is the same with or without it.
 
 ``LIMENV_RERUN=0`` (or ``off``, ``false``, ``no``) in the environment turns recording off:
@@ -45,7 +51,7 @@ import numpy as np
 from limenv import validation as v
 from limenv.logging import recording as R
 from limenv.logging import scene
-from limenv.logging.writer import RecordingWriter
+from limenv.logging.writer import RecordingWriter, pack_control
 from limenv.sim.results import SIGNAL_DOC
 
 ENV_VAR = "LIMENV_RERUN"
@@ -131,6 +137,33 @@ class _Episode:
         self.info: _InfoColumns | None = None  # the info columns, fixed at the first step
         self.ctrl: list[tuple] = []
         self.rows: list[np.ndarray] = []
+        self.trace = None  # the env's StepTrace, when the compiled step records the steps
+        self.trace_cols: list[int] = []  # trace info column of each info column (-1: none)
+
+    def start_trace(self, flush_steps: int) -> None:
+        """Let the environment's compiled step record the steps (``start_trace``); the
+        info columns are then those of the trace."""
+        self.trace = self.base.start_trace(flush_steps, self.stride)
+        names = self.trace.info_names
+        keys = self.info_columns(dict.fromkeys(names, 0.0)).keys
+        self.trace_cols = [names.index(k) if k in names else -1 for k in keys]
+
+    def take_trace(self) -> tuple[dict, list]:
+        """The control arrays (as ``writer.pack_control`` gives them) and the physics rows
+        of the traced steps (and of the reset, on the first call)."""
+        d = self.trace.take()
+        n = d["t"].size
+        info = d["info"][:, self.trace_cols]
+        info[:, [j for j, c in enumerate(self.trace_cols) if c < 0]] = np.nan
+        arrays = {"t": d["t"], "env_step": d["env_step"], "obs": d["obs"],
+                  "acted": np.arange(n, dtype=np.int64), "action": d["action"],
+                  "reward": d["reward"], "info": info}
+        if self.ctrl:  # the reset, not handed over yet
+            head, self.ctrl = pack_control(self.ctrl), []
+            arrays["acted"] += head["t"].size
+            for k in ("t", "env_step", "obs", "info"):
+                arrays[k] = np.concatenate([head[k], arrays[k]])
+        return arrays, [d["rows"]]
 
     def info_columns(self, *step_infos: dict) -> _InfoColumns:
         """The info columns, fixed by the reset's and the first step's info (when the
@@ -144,7 +177,8 @@ class _Episode:
 class EpisodeRecorder:
     """Buffers episodes of an environment and writes each to its own recording.
 
-    The stepping thread only copies each step's data into the episode's buffers; a writer
+    The stepping thread copies each step's data into the episode's buffers (or the
+    environment's compiled step does, see the module docstring); a writer
     process (``limenv.logging.writer``) builds the rerun columns and writes the files on
     another core. ``wait()`` returns when everything handed over is on disk; ``close()``,
     an exception raised by ``step``/``reset`` and interpreter exit wait for it."""
@@ -194,6 +228,8 @@ class EpisodeRecorder:
             ep.stride = physics_stride(self.physics_rate, float(base.scenario.dt))
         ep.ctrl.append((float(info.get("t", 0.0)), 0, np.array(obs, dtype=float).ravel(),
                         None, None, None))
+        if physics is not None and _traceable(env) and not base.tracing:
+            ep.start_trace(self.flush_steps)
         self.paths.append(path)
         self._ep = ep
         self._writer.submit("open", ep.number, {
@@ -210,6 +246,12 @@ class EpisodeRecorder:
         if ep is None:
             return
         n = ep.env_step = ep.env_step + 1
+        if ep.trace is not None:  # the compiled step recorded the step
+            if terminated or truncated:
+                self.finish(wait=False)
+            elif ep.trace.full:
+                self.flush()
+            return
         if ep.base is not None:
             rows = ep.base.last_outputs  # a fresh array every step
             stride = ep.stride
@@ -234,8 +276,11 @@ class EpisodeRecorder:
 
     def _hand_over(self, ep: _Episode) -> None:
         keys = ep.info_columns().keys  # (closed right after its reset: the reset's keys)
-        ctrl, ep.ctrl = ep.ctrl, []
-        rows, ep.rows = ep.rows, []
+        if ep.trace is not None:
+            ctrl, rows = ep.take_trace()
+        else:
+            ctrl, ep.ctrl = ep.ctrl, []
+            rows, ep.rows = ep.rows, []
         self._writer.submit("send", ep.number, ctrl, rows, keys)
 
     def finish(self, wait: bool = True) -> None:
@@ -247,6 +292,8 @@ class EpisodeRecorder:
             try:
                 self._hand_over(ep)
             finally:
+                if ep.trace is not None:
+                    ep.base.stop_trace(ep.trace)
                 self._writer.submit("close", ep.number)
         if wait and hasattr(self, "_writer"):
             self._writer.wait()
@@ -279,6 +326,21 @@ def physics_stride(rate: float | None, dt: float) -> int:
                          f"whole number (e.g. {1.0 / dt:g}, {0.5 / dt:g}, {0.25 / dt:g}) or "
                          f"None, got {rate!r}")
     return stride
+
+
+# Wrappers that pass observation, action, reward and info through unchanged (gym.make's):
+# behind only these, the steps the environment traces are the steps the recorder sees.
+_PASS_THROUGH = (gym.wrappers.TimeLimit, gym.wrappers.OrderEnforcing,
+                 gym.wrappers.PassiveEnvChecker)
+
+
+def _traceable(env) -> bool:
+    """``env`` is an environment with ``start_trace`` behind pass-through wrappers only."""
+    while isinstance(env, gym.Wrapper):
+        if type(env) not in _PASS_THROUGH:
+            return False
+        env = env.env
+    return hasattr(env, "start_trace")
 
 
 def _finish_at_exit(ref: weakref.ref) -> None:

@@ -1,10 +1,10 @@
 """The process that writes episode recordings, and its client.
 
 ``RecordingWriter`` (used by ``limenv.logging.EpisodeRecorder``) starts the writer process
-(``main`` of this module in a new interpreter) on first use. A sender thread pipes each hand-over to
-it (the buffered control-rate and physics-rate columns of an episode, in the order they
-were handed over), so the stepping thread only copies each step's data, and building the
-rerun columns and writing the files runs on another core. The writer process closes every
+(``main`` of this module in a new interpreter) on first use. A sender thread pipes each
+hand-over to it (the buffered control-rate and physics-rate columns of an episode, in the
+order they were handed over), so the stepping thread only hands over buffers, and
+building the rerun columns and writing the files runs on another core. The writer process closes every
 recording it has open when the pipe closes, also when the recording process dies, so what
 was handed over is on disk. ``RecordingWriter.wait()`` returns when everything handed over
 so far is written, and raises the writer's error if a write failed.
@@ -76,8 +76,8 @@ class RecordingWriter:
         self._thread.start()
 
     def submit(self, kind: str, *payload) -> None:
-        """Queue a message; ``"send"`` takes (id, control steps, physics row chunks, info
-        keys), see ``pack_control``."""
+        """Queue a message; ``"send"`` takes (id, control steps or their arrays, physics
+        row chunks, info keys), see ``pack_control``."""
         self.raise_error()
         if self._proc is None:
             self._start()
@@ -142,7 +142,7 @@ class RecordingWriter:
                 kind, payload = job
                 if kind == "send":
                     ep_id, ctrl, rows, info_keys = payload
-                    arrays = pack_control(ctrl)
+                    arrays = pack_control(ctrl) if isinstance(ctrl, list) else dict(ctrl)
                     arrays["rows"] = (np.concatenate(rows) if rows
                                       else np.zeros((0, 0)))
                     conn.send((kind, ep_id, {"arrays": [(k, a.dtype.str, a.shape)
