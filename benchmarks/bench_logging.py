@@ -10,6 +10,7 @@ write still pending after the last step. Also times ``record_results`` of a pass
 against the passage itself. Prints a table and writes logs/bench_logging.json.
 
     .venv/bin/python benchmarks/bench_logging.py [--repeats 5] [--episodes 3] [--cars 4]
+        [--physics-rate 250 (0: every physics step)]
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ import numpy as np
 
 import limenv
 from limenv.logging import RerunRecorder, record_results
+from limenv.logging.recorder import DEFAULT_PHYSICS_RATE
 from limenv.sim import Simulator
 from limenv.sim.passage import scenario_from
 
@@ -78,12 +80,16 @@ def main() -> int:
     ap.add_argument("--episodes", type=int, default=3)
     ap.add_argument("--cars", type=int, default=4)
     ap.add_argument("--modes", type=int, default=40)
+    ap.add_argument("--physics-rate", type=float, default=DEFAULT_PHYSICS_RATE,
+                    help="rate of the recorded physics-step signals [Hz]; 0 for every step")
     ap.add_argument("--out", default="logs/bench_logging.json")
     args = ap.parse_args()
     kw = dict(n_cars=args.cars, n_modes=args.modes)
     tmp = Path(tempfile.mkdtemp(prefix="bench_logging_"))
     bare = gym.make(limenv.ENV_ID, max_episode_steps=None, **kw)
-    recorded = RerunRecorder(gym.make(limenv.ENV_ID, max_episode_steps=None, **kw), tmp)
+    rate = args.physics_rate or None
+    recorded = RerunRecorder(gym.make(limenv.ENV_ID, max_episode_steps=None, **kw), tmp,
+                             physics_rate=rate)
     episode(bare)  # compile and warm up both
     episode(recorded)
     recorded.recorder.wait()
@@ -128,6 +134,7 @@ def main() -> int:
     n_ep = args.episodes
     report = {
         "n_cars": args.cars, "n_modes": args.modes, "repeats": args.repeats,
+        "physics_rate_hz": rate,
         "episodes_per_run": n_ep, "control_steps": steps, "physics_steps": res.rows.shape[0],
         "episode_s": med(t_bare) / n_ep, "episode_recorded_s": med(t_rec) / n_ep,
         "recorder_overhead_pct": overhead,
@@ -142,7 +149,8 @@ def main() -> int:
         "load_average": os.getloadavg()[0],
     }
     print(f"{args.cars} cars, {args.modes} modes, {steps} control steps per episode, "
-          f"runs of {n_ep} episodes, median of {args.repeats}")
+          f"runs of {n_ep} episodes, median of {args.repeats}, physics series at "
+          f"{'every step' if rate is None else f'{rate:g} Hz'}")
     print(f"{'episode, bare':32s} {med(t_bare) / n_ep:8.3f} s")
     print(f"{'episode, RerunRecorder':32s} {med(t_rec) / n_ep:8.3f} s  overhead {overhead:+.1f} %  "
           f"file {sizes[-1] / 1e6:.1f} MB")
