@@ -178,6 +178,25 @@ def test_traced_and_python_recordings_are_the_same(tmp_path, reference, monkeypa
                 np.testing.assert_array_equal(a, b, err_msg=f"{path.name} {entity}")
 
 
+def test_steps_the_trace_could_not_take_are_reported(tmp_path, monkeypatch):
+    """Steps taken on the unwrapped environment are traced too; those that find the trace
+    full are lost, and the recorder says so."""
+    monkeypatch.delenv(ENV_VAR, raising=False)
+    env = RerunRecorder(_make(), tmp_path / "rec", flush_steps=3)
+    zero = np.zeros(env.action_space.shape, dtype=np.float32)
+    env.reset(seed=0)
+    env.step(zero)
+    for _ in range(4):  # past the recorder: two fill the trace, two are lost
+        env.unwrapped.step(zero)
+    with pytest.warns(RuntimeWarning, match="3 control steps were not recorded") as caught:
+        env.step(zero)  # lost too; the recorder then hands the trace over
+    assert caught[0].filename == __file__
+    env.step(zero)
+    env.close()
+    steps, _ = read_series(env.recorder.paths[0], "/env/reward", timeline="env_step")
+    np.testing.assert_array_equal(steps, [1, 2, 3, 4])
+
+
 def test_unknown_signals_are_refused_when_the_recorder_is_made(tmp_path, monkeypatch):
     monkeypatch.delenv(ENV_VAR, raising=False)
     with pytest.raises(ValueError, match="got unknown nope"):

@@ -25,7 +25,9 @@ so an interrupted episode leaves a readable file with what was sent. A writer pr
 For ``LimBridge-v0`` behind ``gym.make``'s wrappers only (or recording itself with
 ``render_mode="rerun"``), the environment's compiled step records each step itself
 (``start_trace``, ``limenv.env.trace``), so recording costs the stepping thread no
-per-step Python work; ``/env/action`` is then the action as applied (clipped to [-1, 1]).
+per-step Python work; ``/env/action`` is then the action as applied (clipped to [-1, 1]),
+and steps taken on the unwrapped environment are recorded too while the trace has room
+(those that find it full are lost, with a RuntimeWarning).
 Behind other wrappers (which may change what a step returns), and for other environments,
 the recorder copies what each step returns (``/env/action``: the action passed). Both
 give the same recording of the same steps. ``EpisodeRecorder.wait()`` returns when all is
@@ -42,6 +44,7 @@ from __future__ import annotations
 import atexit
 import operator
 import os
+import warnings
 import weakref
 from pathlib import Path
 
@@ -139,6 +142,7 @@ class _Episode:
         self.rows: list[np.ndarray] = []
         self.trace = None  # the env's StepTrace, when the compiled step records the steps
         self.trace_cols: list[int] = []  # trace info column of each info column (-1: none)
+        self.dropped = 0  # steps the full trace could not take, reported
 
     def start_trace(self, flush_steps: int) -> None:
         """Let the environment's compiled step record the steps (``start_trace``); the
@@ -151,6 +155,12 @@ class _Episode:
     def take_trace(self) -> tuple[dict, list]:
         """The control arrays (as ``writer.pack_control`` gives them) and the physics rows
         of the traced steps (and of the reset, on the first call)."""
+        dropped = self.trace.dropped - self.dropped
+        if dropped:
+            self.dropped += dropped
+            warnings.warn(f"episode {self.number}: {dropped} control steps were not recorded "
+                          "(steps taken on the unwrapped environment filled the trace before "
+                          "the recorder could hand it over)", RuntimeWarning, stacklevel=6)
         d = self.trace.take()
         n = d["t"].size
         info = d["info"][:, self.trace_cols]
