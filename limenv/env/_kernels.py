@@ -1,7 +1,7 @@
 """Compiled per-step reductions of the environment (one call per control step).
 
-They see only arrays and floats; ``limenv.env.reward`` and ``limenv.env.observation``
-are their Python callers and define the meaning of every column.
+They see only arrays and floats; ``limenv.env.reward``, ``limenv.env.observation`` and
+``limenv.env.trace`` are their Python callers and define the meaning of every column.
 """
 
 from __future__ import annotations
