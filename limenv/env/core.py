@@ -291,8 +291,7 @@ class LimBridgeEnv(Env):
             raise RuntimeError("a trace is running: stop_trace() it first")
         capacity = v.integer("capacity", capacity, 1)
         stride = v.integer("stride", stride, 1)
-        e = self._engine
-        buffers = e.start_trace(capacity, capacity * -(-e.substeps // stride), stride)
+        buffers = self._engine.start_trace(capacity, stride)
         return StepTrace(buffers, INFO_COLUMNS.keys(), INFO_COLUMNS.values(),
                          {"speed_kmh": self._speed_kmh})
 

@@ -105,9 +105,11 @@ class PassageBatch:
         self.speed_kmh = np.full(n, self.base.speed_kmh)
         self.stop_trace()
 
-    def start_trace(self, capacity: int, rows: int, stride: int):
+    def start_trace(self, capacity: int, stride: int):
         """Trace buffers (``limenv.env.trace``) that the one-call step fills with passage
-        0's steps from now on (one trace at a time)."""
+        0's steps from now on (one trace at a time): ``capacity`` control steps and room
+        for their solver rows of every ``stride``-th physics step."""
+        rows = capacity * -(-self.substeps // stride)  # at most that many rows a step
         self.trace = make_trace(capacity, rows, stride, self.obs_map.size, self.n_action,
                                 self.sim.layout.width)
         return self.trace
