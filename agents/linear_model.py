@@ -30,8 +30,10 @@ coordinates (``observation="full"``), ``BridgeInterface`` gives that motion: the
 track-line mode shapes at each interface coordinate at the car's current position (paper
 Eq. 10, ``w_b = G(x) q``, ``w_b' = G(x) q' + v G'(x) q``), the input ``E w + E_c w'`` of
 the bridge to the car (``E_c = -M^-1 C_uw``, the primary dampers). The car matrices are
-those of the rigid wheel-rail contact whatever the environment's ``contact`` (the elastic
-contact adds wheelset and rail modes far above the car-body band).
+those of the rigid wheel-rail contact whatever the environment's ``contact``: the elastic
+contact adds wheelset and rail modes far above the car-body band; the creep contact's
+wheelset lateral and yaw motion (the kinematic mode, a few Hz) is left out too, so on it
+the wheelsets' lateral motion reaches the LQG as part of the unknown track input.
 """
 
 from __future__ import annotations

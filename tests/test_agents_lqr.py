@@ -116,7 +116,7 @@ def test_lqr_needs_the_full_observation_and_noise_levels_are_checked():
     assert "lqg" in classical_for(env) and "lqr" not in classical_for(env)
 
 
-@pytest.mark.parametrize("contact", ["rigid", "hertz"])
+@pytest.mark.parametrize("contact", ["rigid", "hertz", "creep"])
 def test_lqr_and_lqg_lower_carbody_acceleration_against_passive(contact):
     full = gym.make("LimBridge-v0", observation="full", contact=contact, **SHORT)
     sensors = gym.make("LimBridge-v0", contact=contact, **SHORT)
