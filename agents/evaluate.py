@@ -23,6 +23,10 @@ car-body RMS accelerations, the Sperling indices, the Q/P and dP/P maxima and th
 range, the interquartile mean over the passages with its 95 % stratified-bootstrap
 interval (``agents.stats``). Run folders of several training seeds of one configuration
 (``<algo>_<task>_s<seed>``) count as runs of one controller.
+
+``--passages CSV`` adds the controllers of an earlier evaluation of the same passages
+(its ``evaluation_passages.csv``; checked through the passive passages, which must be
+equal) without running them again: a new controller joins a published comparison.
 """
 
 from __future__ import annotations
@@ -307,6 +311,56 @@ def write(rows: list[dict], table: list[dict], out: Path) -> list[Path]:
     return paths
 
 
+def _cell(text: str):
+    """A value of ``evaluation_passages.csv`` as ``run_passages`` gave it."""
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return {"True": True, "False": False}.get(text, text)
+
+
+def read_passages(path: Path) -> list[dict]:
+    """The passage rows of an earlier evaluation (its ``evaluation_passages.csv``)."""
+    with open(path, newline="") as fh:
+        rows = [{k: _cell(v) for k, v in r.items()} for r in csv.DictReader(fh)]
+    if not rows or "controller" not in rows[0]:
+        raise SystemExit(f"--passages {path}: not an evaluation_passages.csv of "
+                         "agents.evaluate")
+    return rows
+
+
+def merge_passages(rows: list[dict], earlier: dict[Path, list[dict]]) -> list[dict]:
+    """This evaluation's rows and the earlier evaluations' controllers that it did not run
+    itself. An earlier file must hold the same passages: its passive passages equal this
+    evaluation's, (load, speed, seed) for (load, speed, seed), to the last digit (the
+    simulation is deterministic; another scenario, seed, speed or version of the physics
+    shows there)."""
+    def passive_of(sel):
+        return {(r["load"], float(r["speed_kmh"]), int(r["seed"])): r["return"] for r in sel
+                if r["controller"] == "passive"}
+
+    ours = passive_of(rows)
+    names = {r["controller"] for r in rows}
+    merged = list(rows)
+    for path, sel in earlier.items():
+        theirs = passive_of(sel)
+        if theirs.keys() != ours.keys():
+            raise SystemExit(f"--passages {path}: its passages (load, speed, seed) "
+                             f"{sorted(theirs)} are not this evaluation's {sorted(ours)}")
+        off = [k for k in ours if theirs[k] != ours[k]]
+        if off:
+            raise SystemExit(f"--passages {path}: its passive returns differ from this "
+                             f"evaluation's on {len(off)} passages (e.g. {off[0]}: "
+                             f"{theirs[off[0]]!r} against {ours[off[0]]!r}): another "
+                             "scenario or version of the physics")
+        new = [r for r in sel if r["controller"] not in names]
+        merged.extend(new)
+        names |= {r["controller"] for r in new}
+    return merged
+
+
 def scenario(models: list[str], env_kwargs: dict | None) -> dict:
     """The evaluation scenario: the models' common training scenario, else the given
     keyword arguments (speed and load are set per passage)."""
@@ -362,6 +416,9 @@ def main(argv=None) -> int:
     p.add_argument("--figure", action="store_true",
                    help="also draw performance_profile.png in --out (return and car-body "
                         "vertical RMS against passive)")
+    p.add_argument("--passages", action="append", default=[], type=Path, metavar="CSV",
+                   help="evaluation_passages.csv of an earlier evaluation of the same "
+                        "passages: its controllers join the results (repeat for several)")
     p.add_argument("--json", action="store_true",
                    help="print the per-controller summary as JSON (IQM, 95%% intervals) "
                         "instead of the table")
@@ -370,6 +427,7 @@ def main(argv=None) -> int:
     specs = controller_specs(env_kwargs, args.model, args.which, args.controllers)
     rows = run_passages(specs, env_kwargs, args.seeds, args.speeds, args.loads, args.workers,
                         progress=not args.no_progress)
+    rows = merge_passages(rows, {path: read_passages(path) for path in args.passages})
     table = summarize(rows)
     paths = write(rows, table, args.out)
     if args.figure:

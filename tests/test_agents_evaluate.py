@@ -115,3 +115,34 @@ def test_markdown_table_shows_iqm_and_interval():
     text = markdown_table(summary, "AW2")
     assert text.splitlines()[0] == "| IQM [95 % CI] | a |"
     assert "| return | 1 [0.5, 1.5] |" in text and len(text.splitlines()) == 2 + len(JSON_METRICS)
+
+
+def test_earlier_passages_join_an_evaluation_unchanged_and_must_be_the_same_passages(
+        tmp_path, capsys):
+    import json
+
+    from agents.evaluate import main
+
+    kwargs = json.dumps({"n_cars": 1, "n_modes": 4, "run_in": 5.0, "run_out": 1.0})
+    common = ["--json", "--seeds", "1", "2", "--loads", "AW0", "--env-kwargs", kwargs,
+              "--workers", "1", "--no-progress"]
+    assert main([*common, "--speeds", "90", "--controllers", "skyhook",
+                 "--out", str(tmp_path / "a")]) == 0
+    first = json.loads(capsys.readouterr().out)["controllers"]
+    assert set(first) == {"passive", "skyhook"}
+    earlier = str(tmp_path / "a" / "evaluation_passages.csv")
+    assert main([*common, "--speeds", "90", "--controllers", "lqg", "--passages", earlier,
+                 "--out", str(tmp_path / "b")]) == 0
+    merged = json.loads(capsys.readouterr().out)["controllers"]
+    assert set(merged) == {"passive", "skyhook", "lqg"}
+    # the joined controller's statistics are those of its own evaluation
+    assert merged["skyhook"]["return"]["iqm"] == first["skyhook"]["return"]["iqm"]
+    assert merged["skyhook"]["qp_max"] == first["skyhook"]["qp_max"]
+    assert merged["passive"]["return"] == first["passive"]["return"]
+    with pytest.raises(SystemExit, match="are not this evaluation's"):
+        main([*common, "--speeds", "80", "--controllers", "lqg", "--passages", earlier,
+              "--out", str(tmp_path / "c")])
+    with pytest.raises(SystemExit, match="passive returns differ"):
+        main([*common[:-4], json.dumps({"n_cars": 1, "n_modes": 6, "run_in": 5.0,
+                                        "run_out": 1.0}), *common[-3:], "--speeds", "90",
+              "--controllers", "lqg", "--passages", earlier, "--out", str(tmp_path / "d")])
