@@ -41,34 +41,50 @@ def test_kernel_equals_dense_twin(paper_batch):
     assert diff_u < 1e-9 * scale_u
 
 
-def test_hertz_kernel_equals_dense_twin():
-    """contact='hertz': the kernel (Newton on the contact forces inside the condensed step)
-    and the dense twin (plain fixed point on the full matrices) agree to 1e-9 relative, on a
-    rough short-wave track, with tight tolerances on both iterations."""
+def _against_dense_twin(contact: str, forces: dict, compare, steps: int = 300):
+    """Steps the kernel and its dense twin side by side on a rough short-wave track (2 cars,
+    tight tolerances on every iteration), ``compare(out, batch, twin)`` after each step;
+    asserts the states agree to 1e-9 relative and the first car's axles reached the bridge.
+    ``forces`` {(car, actuator): force [N]} holds the actuator forces."""
     from limenv.vehicle.contact import HertzContact
 
-    b = BatchSimulator([Scenario(speed_kmh=80.0, run_in=3.0, n_cars=2, contact="hertz",
+    b = BatchSimulator([Scenario(speed_kmh=80.0, run_in=3.0, n_cars=2, contact=contact,
                                  band=(0.3, 80.0), short_wave="sato_rough", lim_tol=1e-12,
                                  hertz=HertzContact(tol=1e-12))])
     b.reset(0, np.random.default_rng(3))
     twin = DenseTwin(b)
     currents = np.ones(b.n_motors)
     act = np.zeros((2, b.n_actuators // 2))
-    diff_q = diff_u = diff_p = scale_q = scale_u = 0.0
-    for _ in range(300):
+    for where, force in forces.items():
+        act[where] = force
+    diff_q = diff_u = scale_q = scale_u = 0.0
+    for _ in range(steps):
         out, _ = b.step(1, currents[None], act.reshape(1, -1))
         twin.step(currents, act)
         diff_q = max(diff_q, np.abs(b.state.q[0] - twin.q).max())
         diff_u = max(diff_u, max(np.abs(b.state.u[0, c] - twin.u(c)).max() for c in range(2)))
-        diff_p = max(diff_p, np.abs(out[0, 0, b.layout.wheel_load:b.layout.wheel_load + 16]
-                                    - twin.ct_P.ravel()).max())
         scale_q = max(scale_q, np.abs(twin.q).max())
         scale_u = max(scale_u, np.abs(twin.X[: -twin.n]).max())
+        compare(out, b, twin)
     assert b.state.status[0] == 0
     assert out[0, 0, b.layout.x_front] > 3.0  # the front car's axles are on the bridge
     assert diff_q < 1e-9 * scale_q
     assert diff_u < 1e-9 * scale_u
-    assert diff_p < 1e-9 * np.abs(twin.ct_P).max()
+
+
+def test_hertz_kernel_equals_dense_twin():
+    """contact='hertz': the kernel (Newton on the contact forces inside the condensed step)
+    and the dense twin (plain fixed point on the full matrices) agree to 1e-9 relative, on a
+    rough short-wave track, with tight tolerances on both iterations."""
+    worst = {"diff": 0.0, "scale": 0.0}
+
+    def wheel_loads(out, b, twin):
+        got = out[0, 0, b.layout.wheel_load:b.layout.wheel_load + 16]
+        worst["diff"] = max(worst["diff"], np.abs(got - twin.ct_P.ravel()).max())
+        worst["scale"] = max(worst["scale"], np.abs(twin.ct_P).max())
+
+    _against_dense_twin("hertz", {}, wheel_loads)
+    assert worst["diff"] < 1e-9 * worst["scale"]
 
 
 def test_step_chunking_is_bitwise_irrelevant():
@@ -145,35 +161,18 @@ def test_creep_kernel_equals_dense_twin():
     the Hertz and the guidance forces) agree to 1e-9 relative on a rough track with the
     first car's axles on the bridge, where the deck's lateral motion and slope enter the
     creepages and the contact forces load the deck."""
-    from limenv.vehicle.contact import HertzContact
+    worst = {"diff": 0.0, "scale": 0.0}
 
-    b = BatchSimulator([Scenario(speed_kmh=80.0, run_in=3.0, n_cars=2, contact="creep",
-                                 band=(0.3, 80.0), short_wave="sato_rough", lim_tol=1e-12,
-                                 hertz=HertzContact(tol=1e-12))])
-    b.reset(0, np.random.default_rng(3))
-    twin = DenseTwin(b)
-    currents = np.ones(b.n_motors)
-    act = np.zeros((2, b.n_actuators // 2))
-    act[0, 2] = 2e3  # a lateral actuator force
-    diff_q = diff_u = diff_h = scale_q = scale_u = scale_h = 0.0
-    h = slice(b.layout.lateral_force, b.layout.lateral_force + 8)
-    for _ in range(300):
-        out, _ = b.step(1, currents[None], act.reshape(1, -1))
-        twin.step(currents, act)
-        diff_q = max(diff_q, np.abs(b.state.q[0] - twin.q).max())
-        diff_u = max(diff_u, max(np.abs(b.state.u[0, c] - twin.u(c)).max() for c in range(2)))
+    def wheel_forces(out, b, twin):
         Q = twin.cr_Q.reshape(2, 4, 2)
-        diff_h = max(diff_h, np.abs(b.ws.cr_Q[0] - twin.cr_Q).max())
+        worst["diff"] = max(worst["diff"], np.abs(b.ws.cr_Q[0] - twin.cr_Q).max())
+        worst["scale"] = max(worst["scale"], np.abs(Q).max())
         # Q/P per wheel, the worse wheel of each wheelset
         want = (np.abs(Q) / twin.ct_P.reshape(2, 4, 2)).max(axis=2).ravel()
         np.testing.assert_allclose(out[0, 0, b.layout.qp_flange:b.layout.qp_flange + 8], want,
                                    rtol=1e-8)
-        scale_q = max(scale_q, np.abs(twin.q).max())
-        scale_u = max(scale_u, np.abs(twin.X[: -twin.n]).max())
-        scale_h = max(scale_h, np.abs(Q).max())
-    assert b.state.status[0] == 0
-    assert out[0, 0, b.layout.x_front] > 3.0
-    assert np.abs(out[0, 0, h]).max() > 0.0
-    assert diff_q < 1e-9 * scale_q
-    assert diff_u < 1e-9 * scale_u
-    assert diff_h < 1e-9 * scale_h
+        worst["lateral"] = out[0, 0, b.layout.lateral_force:b.layout.lateral_force + 8]
+
+    _against_dense_twin("creep", {(0, 2): 2e3}, wheel_forces)  # a lateral actuator force
+    assert np.abs(worst["lateral"]).max() > 0.0
+    assert worst["diff"] < 1e-9 * worst["scale"]
