@@ -145,6 +145,10 @@ class TrainedPolicy:
         if not model_path.exists():
             model_path = run / "model.zip"
             prefix = ""
+        if not model_path.exists():
+            raise FileNotFoundError(f"run folder {run} holds no checkpoint (best_model.zip, "
+                                    "model.zip): a repository copy of a run keeps only its "
+                                    "summaries; train or resume the run first")
         model = ALGOS[config["algo"]].load(model_path, device="cpu")
         norm_path = run / f"{prefix}vecnormalize.pkl"
         obs_rms, clip, eps = None, 10.0, 1e-8

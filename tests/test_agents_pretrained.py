@@ -44,3 +44,14 @@ def test_export_copies_the_checkpoint_and_its_statistics(tmp_path):
     (run / "best_model.zip").unlink()
     with pytest.raises(ValueError, match="no best_model.zip"):
         export_policy(run, "demo", dest=tmp_path)
+
+
+def test_a_run_summary_without_checkpoints_is_refused_by_name(tmp_path):
+    import shutil
+
+    folder = shipped()[0]
+    run = tmp_path / "summaries_only"
+    run.mkdir()
+    shutil.copy(folder / "config.json", run / "config.json")
+    with pytest.raises(FileNotFoundError, match="summaries_only holds no checkpoint"):
+        TrainedPolicy.load(run)
