@@ -25,8 +25,8 @@ interval (``agents.stats``). Run folders of several training seeds of one config
 (``<algo>_<task>_s<seed>``) count as runs of one controller.
 
 ``--passages CSV`` adds the controllers of an earlier evaluation of the same passages
-(its ``evaluation_passages.csv``; checked through the passive passages, which must be
-equal) without running them again: a new controller joins a published comparison.
+(its ``evaluation_passages.csv``; checked through the passive passages, which must
+agree to 1e-9 relative) without running them again: a new controller joins a published comparison.
 """
 
 from __future__ import annotations
@@ -46,6 +46,7 @@ EVAL_SEEDS = (20000, 20001, 20002)  # held out: training, evaluation callback an
 EVAL_SPEEDS = (50.0, 60.0, 70.0, 80.0, 90.0)  # [km/h]
 EVAL_LOADS = ("AW2", "AW0")
 SCENARIO_KEYS_SET_PER_PASSAGE = ("speed_kmh", "load")
+PASSIVE_RTOL = 1e-9  # passive returns of joined evaluations agree to this (merge_passages)
 
 # (column, label, aggregation over passages)
 METRICS = (
@@ -334,9 +335,10 @@ def read_passages(path: Path) -> list[dict]:
 def merge_passages(rows: list[dict], earlier: dict[Path, list[dict]]) -> list[dict]:
     """This evaluation's rows and the earlier evaluations' controllers that it did not run
     itself. An earlier file must hold the same passages: its passive passages equal this
-    evaluation's, (load, speed, seed) for (load, speed, seed), to the last digit (the
-    simulation is deterministic; another scenario, seed, speed or version of the physics
-    shows there)."""
+    evaluation's, (load, speed, seed) for (load, speed, seed), to ``PASSIVE_RTOL`` (the
+    simulation is deterministic; the tolerance leaves room for another machine's
+    floating-point contractions, while another scenario, seed, speed or version of the
+    physics changes the passive returns far more)."""
     def passive_of(sel):
         return {(r["load"], float(r["speed_kmh"]), int(r["seed"])): r["return"] for r in sel
                 if r["controller"] == "passive"}
@@ -349,7 +351,8 @@ def merge_passages(rows: list[dict], earlier: dict[Path, list[dict]]) -> list[di
         if theirs.keys() != ours.keys():
             raise SystemExit(f"--passages {path}: its passages (load, speed, seed) "
                              f"{sorted(theirs)} are not this evaluation's {sorted(ours)}")
-        off = [k for k in ours if theirs[k] != ours[k]]
+        off = [k for k in ours
+               if not abs(theirs[k] - ours[k]) <= PASSIVE_RTOL * abs(ours[k])]
         if off:
             raise SystemExit(f"--passages {path}: its passive returns differ from this "
                              f"evaluation's on {len(off)} passages (e.g. {off[0]}: "
