@@ -1,7 +1,8 @@
 """The training benchmark: algorithms x tasks x training seeds, one resumable run each.
 
-    python -m agents.grid                                   # the whole benchmark, locally
-    python -m agents.grid --scheduler tcp://HOST:8786       # on a Dask cluster
+    python -m agents.grid --benchmark                       # the committed benchmark
+    python -m agents.grid --benchmark --scheduler tcp://HOST:8786   # on a Dask cluster
+    python -m agents.grid                                   # every algorithm x task, 3 seeds
     python -m agents.grid --algos ppo sac --seeds 0 1 2 --total-timesteps 20000
 
 Every (algorithm, control mode, seed) is one task of ``agents.train`` with the run folder
@@ -30,6 +31,7 @@ from __future__ import annotations
 import argparse
 import json
 import shutil
+import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -43,6 +45,12 @@ ALGORITHMS = {  # name -> (agents.train algorithm, frame stack, residual base)
 }
 TASKS = ("suspension", "both")
 DEFAULT_SEEDS = (0, 1, 2)
+# the committed benchmark (agents/benchmark, ``--benchmark``): (algorithm, control) ->
+# (training seeds, step stages; None: the YAML's n_timesteps, a later stage resumes the runs)
+BENCHMARK = {(algo, control): (range(5) if algo in ("ppo", "ppo_residual") else range(3),
+                               (None, 3_000_000) if (algo, control) == ("ppo_residual",
+                                                                        "suspension") else (None,))
+             for algo in ALGORITHMS for control in TASKS}
 DEFAULT_OUT = Path(__file__).parent / "benchmark"  # summaries kept, checkpoints ignored
 CHECKPOINT_FILES = ("model.zip", "best_model.zip", "vecnormalize.pkl", "best_vecnormalize.pkl",
                     "replay_buffer.pkl")
@@ -139,6 +147,19 @@ def grid_tasks(algorithms, controls, seeds, out, **kw) -> list[TrainTask]:
             for s in seeds]
 
 
+def benchmark_stages(out, **kw) -> list[list[TrainTask]]:
+    """The tasks of ``BENCHMARK`` stage by stage: every run's first length, then the
+    runs with a longer stage resumed to it."""
+    n_stages = max(len(stages) for _, stages in BENCHMARK.values())
+    plan = []
+    for k in range(n_stages):
+        tasks = [TrainTask(algo, control, int(s), str(out), total_timesteps=stages[k], **kw)
+                 for (algo, control), (seeds, stages) in BENCHMARK.items() if len(stages) > k
+                 for s in seeds]
+        plan.append(tasks)
+    return plan
+
+
 def run_grid(tasks: list[TrainTask], scheduler: str | None = "process",
              workers: int | None = None) -> list[dict]:
     """Run the tasks that are not done through a sweep backend; rows of the ones run, in
@@ -189,11 +210,29 @@ def main(argv=None) -> int:
     p.add_argument("--scheduler", default="process",
                    help="process (default), serial, dask or a Dask address tcp://HOST:PORT")
     p.add_argument("--workers", type=int, default=None)
+    p.add_argument("--benchmark", action="store_true",
+                   help="the committed benchmark (BENCHMARK: 5 seeds of PPO and the residual "
+                        "PPO, 3 of the others, the residual on suspension resumed to 3M); "
+                        "replaces --algos, --controls, --seeds and --total-timesteps")
     args = p.parse_args(argv)
-    tasks = grid_tasks(args.algos, args.controls, args.seeds, args.out,
-                       total_timesteps=args.total_timesteps, eval_freq=args.eval_freq,
-                       n_eval_episodes=args.n_eval_episodes, env_kwargs=args.env_kwargs)
-    rows = run_grid(tasks, args.scheduler, args.workers)
+    if args.benchmark:
+        given = [f for f in ("--algos", "--controls", "--seeds", "--total-timesteps")
+                 if any(a == f or a.startswith(f + "=") for a in (argv or sys.argv[1:]))]
+        if given:
+            p.error(f"--benchmark sets the runs itself; drop {', '.join(given)}")
+        rows = []
+        stages = benchmark_stages(args.out, eval_freq=args.eval_freq,
+                                  n_eval_episodes=args.n_eval_episodes,
+                                  env_kwargs=args.env_kwargs)
+        for tasks in stages:
+            rows += run_grid(tasks, args.scheduler, args.workers)
+        final = {t.key: t for tasks in stages for t in tasks}  # each run at its last stage
+        write_index(list(final.values()))
+    else:
+        tasks = grid_tasks(args.algos, args.controls, args.seeds, args.out,
+                           total_timesteps=args.total_timesteps, eval_freq=args.eval_freq,
+                           n_eval_episodes=args.n_eval_episodes, env_kwargs=args.env_kwargs)
+        rows = run_grid(tasks, args.scheduler, args.workers)
     failed = [r for r in rows if r["status"] != "ok"]
     print(f"{len(rows)} run(s) this call, {len(failed)} failed; index: {args.out / 'grid.json'}")
     return 1 if failed else 0

@@ -90,3 +90,26 @@ def test_residual_grid_run_trains_on_top_of_the_skyhook(tmp_path):
     probe = LimBridgeSB3VecEnv(num_envs=1, parallel=False, control="suspension", **SHORT)
     assert config["residual"] == Skyhook.for_env(probe).params
     probe.close()
+
+
+def test_benchmark_runs_its_stages_and_refuses_the_options_it_sets(tmp_path, monkeypatch):
+    import agents.grid as grid
+
+    # the table as it ships: 5 seeds of PPO and the residual, 3 of the rest, one 3M stage
+    stages = grid.benchmark_stages(tmp_path)
+    assert len(stages[0]) == 2 * (5 + 5 + 3 + 3)
+    assert [t.key for t in stages[1]] == [f"ppo_residual_suspension_s{s}" for s in range(5)]
+    assert {t.total_timesteps for t in stages[1]} == {3_000_000}
+
+    monkeypatch.setattr(grid, "BENCHMARK", {("ppo", "suspension"): (range(1), (4096, 8192))})
+    out = tmp_path / "bench"
+    argv = ["--benchmark", "--scheduler", "serial", "--eval-freq", "4096",
+            "--n-eval-episodes", "1", "--env-kwargs", json.dumps(SHORT), "--out", str(out)]
+    assert main(argv) == 0
+    run = out / "ppo_suspension_s0"
+    assert read_summary(run)["timesteps"] >= 8192
+    assert _commands(run) == 2  # started, then resumed to the second stage
+    index = json.loads((out / "grid.json").read_text())
+    assert list(index) == ["ppo_suspension_s0"] and index["ppo_suspension_s0"]["done"]
+    with pytest.raises(SystemExit):
+        main(["--benchmark", "--seeds", "0", "--out", str(out)])
