@@ -31,7 +31,6 @@ from __future__ import annotations
 import argparse
 import json
 import shutil
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -47,9 +46,11 @@ TASKS = ("suspension", "both")
 DEFAULT_SEEDS = (0, 1, 2)
 # the committed benchmark (agents/benchmark, ``--benchmark``): (algorithm, control) ->
 # (training seeds, step stages; None: the YAML's n_timesteps, a later stage resumes the runs)
-BENCHMARK = {(algo, control): (range(5) if algo in ("ppo", "ppo_residual") else range(3),
-                               (None, 3_000_000) if (algo, control) == ("ppo_residual",
-                                                                        "suspension") else (None,))
+BEST = ("ppo", "ppo_residual")  # the configurations with 5 training seeds; 3 for the others
+LONGER = {("ppo_residual", "suspension"): 3_000_000}  # resumed to these steps afterwards
+BENCHMARK = {(algo, control): (range(5) if algo in BEST else range(3),
+                               (None, LONGER[algo, control]) if (algo, control) in LONGER
+                               else (None,))
              for algo in ALGORITHMS for control in TASKS}
 DEFAULT_OUT = Path(__file__).parent / "benchmark"  # summaries kept, checkpoints ignored
 CHECKPOINT_FILES = ("model.zip", "best_model.zip", "vecnormalize.pkl", "best_vecnormalize.pkl",
@@ -197,9 +198,11 @@ def write_index(tasks: list[TrainTask]) -> Path | None:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m agents.grid", description=__doc__.splitlines()[0])
-    p.add_argument("--algos", nargs="+", default=list(ALGORITHMS), choices=list(ALGORITHMS))
-    p.add_argument("--controls", nargs="+", default=list(TASKS), choices=list(TASKS))
-    p.add_argument("--seeds", type=int, nargs="+", default=list(DEFAULT_SEEDS))
+    p.add_argument("--algos", nargs="+", choices=list(ALGORITHMS),
+                   help="default: every algorithm")
+    p.add_argument("--controls", nargs="+", choices=list(TASKS), help="default: both tasks")
+    p.add_argument("--seeds", type=int, nargs="+",
+                   help=f"default: {' '.join(map(str, DEFAULT_SEEDS))}")
     p.add_argument("--total-timesteps", type=int, default=None,
                    help="steps per run (default: each YAML entry's n_timesteps)")
     p.add_argument("--eval-freq", type=int, default=50_000)
@@ -216,8 +219,9 @@ def main(argv=None) -> int:
                         "replaces --algos, --controls, --seeds and --total-timesteps")
     args = p.parse_args(argv)
     if args.benchmark:
-        given = [f for f in ("--algos", "--controls", "--seeds", "--total-timesteps")
-                 if any(a == f or a.startswith(f + "=") for a in (argv or sys.argv[1:]))]
+        given = [f"--{name.replace('_', '-')}" for name in
+                 ("algos", "controls", "seeds", "total_timesteps")
+                 if getattr(args, name) is not None]
         if given:
             p.error(f"--benchmark sets the runs itself; drop {', '.join(given)}")
         rows = []
@@ -229,7 +233,8 @@ def main(argv=None) -> int:
         final = {t.key: t for tasks in stages for t in tasks}  # each run at its last stage
         write_index(list(final.values()))
     else:
-        tasks = grid_tasks(args.algos, args.controls, args.seeds, args.out,
+        tasks = grid_tasks(args.algos or list(ALGORITHMS), args.controls or list(TASKS),
+                           args.seeds or list(DEFAULT_SEEDS), args.out,
                            total_timesteps=args.total_timesteps, eval_freq=args.eval_freq,
                            n_eval_episodes=args.n_eval_episodes, env_kwargs=args.env_kwargs)
         rows = run_grid(tasks, args.scheduler, args.workers)

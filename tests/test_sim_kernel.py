@@ -44,8 +44,8 @@ def test_kernel_equals_dense_twin(paper_batch):
 def _against_dense_twin(contact: str, forces: dict, compare, steps: int = 300):
     """Steps the kernel and its dense twin side by side on a rough short-wave track (2 cars,
     tight tolerances on every iteration), ``compare(out, batch, twin)`` after each step;
-    asserts the states agree to 1e-9 relative and the first car's axles reached the bridge.
-    ``forces`` {(car, actuator): force [N]} holds the actuator forces."""
+    asserts the states agree to 1e-9 relative and the first car's axles reached the bridge;
+    returns the last step's output rows and the batch. ``forces`` {(car, actuator): force [N]} holds the actuator forces."""
     from limenv.vehicle.contact import HertzContact
 
     b = BatchSimulator([Scenario(speed_kmh=80.0, run_in=3.0, n_cars=2, contact=contact,
@@ -70,6 +70,7 @@ def _against_dense_twin(contact: str, forces: dict, compare, steps: int = 300):
     assert out[0, 0, b.layout.x_front] > 3.0  # the front car's axles are on the bridge
     assert diff_q < 1e-9 * scale_q
     assert diff_u < 1e-9 * scale_u
+    return out, b
 
 
 def test_hertz_kernel_equals_dense_twin():
@@ -171,8 +172,7 @@ def test_creep_kernel_equals_dense_twin():
         want = (np.abs(Q) / twin.ct_P.reshape(2, 4, 2)).max(axis=2).ravel()
         np.testing.assert_allclose(out[0, 0, b.layout.qp_flange:b.layout.qp_flange + 8], want,
                                    rtol=1e-8)
-        worst["lateral"] = out[0, 0, b.layout.lateral_force:b.layout.lateral_force + 8]
 
-    _against_dense_twin("creep", {(0, 2): 2e3}, wheel_forces)  # a lateral actuator force
-    assert np.abs(worst["lateral"]).max() > 0.0
+    out, b = _against_dense_twin("creep", {(0, 2): 2e3}, wheel_forces)  # lateral actuator force
+    assert np.abs(out[0, 0, b.layout.lateral_force:b.layout.lateral_force + 8]).max() > 0.0
     assert worst["diff"] < 1e-9 * worst["scale"]
