@@ -28,7 +28,7 @@ import numpy as np
 import limenv
 from limenv.env import LimBridgeEnv, LimBridgeVectorEnv
 from limenv.sim import BatchSimulator
-from limenv.vehicle.contact import CONTACT_MODES
+from limenv.sim.contacts import CONTACT_MODES
 
 # env keyword arguments of each benchmarked scenario (training: agents/hyperparams/*.yml)
 SCENARIOS = {

@@ -22,7 +22,7 @@ import numpy as np
 
 from limenv.bridge import with_calibration
 from limenv.sim import Scenario, Simulator
-from limenv.vehicle.contact import CONTACT_MODES
+from limenv.sim.contacts import CONTACT_MODES
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))

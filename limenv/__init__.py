@@ -2,7 +2,11 @@
 
 from gymnasium.envs.registration import register, registry
 
-from limenv import kernel_cache  # noqa: F401  (before any kernel: cache stamps, see module)
+from limenv.numba_compat import check_numba_version
+
+check_numba_version()  # the solver relies on numba internals: fail at once on an untested numba
+
+from limenv import kernel_cache  # noqa: E402, F401  (before any kernel: cache stamps, see module)
 
 ENV_ID = "LimBridge-v0"
 

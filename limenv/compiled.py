@@ -27,6 +27,8 @@ import sys
 import numba
 import numpy as np
 
+from limenv.numba_compat import in_disk_cache
+
 logger = logging.getLogger("limenv")
 
 COMPILE_NOTE = ("limenv: compiling the numba kernels, which are not in the cache yet "
@@ -35,23 +37,10 @@ COMPILE_NOTE = ("limenv: compiling the numba kernels, which are not in the cache
 _compile_noted = False
 
 
-def _in_disk_cache(fn, sig: tuple) -> bool | None:
-    """Whether numba's disk cache holds ``fn`` compiled for ``sig`` (None: cannot tell).
-
-    Looks the key up in the cache index, as ``Dispatcher.compile`` does before loading
-    (numba's internals: any failure means "cannot tell")."""
-    try:
-        cache = fn._cache
-        key = cache._index_key(sig, fn.targetctx.codegen())
-        return key in cache._cache_file._load_index()
-    except Exception:
-        return None
-
-
 def note_compilation(fn, sig: tuple) -> None:
     """Say once per process that a kernel is about to be compiled (not when cached)."""
     global _compile_noted
-    if _compile_noted or tuple(sig) in fn.overloads or _in_disk_cache(fn, sig):
+    if _compile_noted or tuple(sig) in fn.overloads or in_disk_cache(fn, sig):
         return
     _compile_noted = True
     if logger.hasHandlers():

@@ -19,7 +19,11 @@ import hashlib
 import os
 from pathlib import Path
 
-from numba.core import caching
+from limenv.numba_compat import (
+    InTreeCacheLocator,
+    UserProvidedCacheLocator,
+    install_cache_locators,
+)
 
 PACKAGE_DIR = Path(__file__).resolve().parent
 
@@ -71,21 +75,17 @@ class _PackageStamp:
         return super().from_function(py_func, py_file)
 
 
-class PackageUserCacheLocator(_PackageStamp, caching.UserProvidedCacheLocator):
+class PackageUserCacheLocator(_PackageStamp, UserProvidedCacheLocator):
     """``$NUMBA_CACHE_DIR`` for the package's kernels, stamped with the package sources."""
 
 
-class PackageInTreeCacheLocator(_PackageStamp, caching.InTreeCacheLocator):
+class PackageInTreeCacheLocator(_PackageStamp, InTreeCacheLocator):
     """``__pycache__`` beside the sources, stamped with the package sources."""
 
 
 def install() -> None:
     """Put the package's locators ahead of numba's own (idempotent)."""
-    impl = getattr(caching, "CacheImpl", None) or caching._CacheImpl  # renamed in numba 0.61
-    classes = impl._locator_classes
-    for cls in (PackageInTreeCacheLocator, PackageUserCacheLocator):
-        if cls not in classes:
-            classes.insert(0, cls)
+    install_cache_locators(PackageUserCacheLocator, PackageInTreeCacheLocator)
 
 
 if os.environ.get("NUMBA_CACHE_LOCATOR_CLASSES") is None:

@@ -46,10 +46,31 @@ def irregularity_at(table, x0, dx, x, comp, v):
     return np.array([val, v * slope, v * v * curv])
 
 
+# the contact tuples' fields under the names the twins use (hertz: ct_, creep guidance: cr_)
+CONTACT_NAMES = {
+    "shared": {"G": "ct_G", "tol": "ct_tol", "table": "cr_table", "y0": "cr_y0", "dy": "cr_dy",
+               "r0": "cr_r0", "b": "cr_b", "mu": "cr_mu", "clear": "cr_clear", "kf": "cr_kf"},
+    "passage": {"rows": "ct_rows", "KB": "ct_KB", "QKB": "ct_QKB", "S": "ct_S", "P0": "ct_P0",
+                "kH": "ct_kH", "d0": "ct_d0", "g_rows": "cr_rows", "cols": "cr_cols",
+                "vals": "cr_vals", "g_KB": "cr_KB", "g_QKB": "cr_QKB", "coef": "cr_coef",
+                "damp": "cr_damp", "J": "cr_J"},
+}
+
+
 def model_view(batch) -> SimpleNamespace:
     """The kernel model of a ``BatchSimulator`` as one namespace: the fields of its
-    ``SharedModel`` and its ``PassageModel`` (leading ``B``) side by side."""
-    return SimpleNamespace(**batch.shared._asdict(), **batch.passages._asdict())
+    ``SharedModel`` and its ``PassageModel`` (leading ``B``) side by side, the contact's
+    fields among them (``CONTACT_NAMES``; empty contact rows where the contact has none)."""
+    B = batch.passages.speed.shape[0]
+    nf = batch.passages.M.shape[2]
+    empty = {"ct_rows": np.zeros((B, 0, nf)), "ct_P0": np.zeros((B, 0, 2)),
+             "cr_rows": np.zeros((B, 0, nf)), "ct_tol": 0.0}
+    shared = {CONTACT_NAMES["shared"][k]: val for k, val in batch.contact_shared._asdict().items()}
+    passage = {CONTACT_NAMES["passage"][k]: val
+               for k, val in batch.contact_passages._asdict().items()}
+    fields = {**batch.shared._asdict(), **batch.passages._asdict(), **empty, **shared, **passage}
+    fields["contact_name"] = batch.contact.name
+    return SimpleNamespace(**fields)
 
 
 class DenseTwin:
@@ -179,9 +200,13 @@ class DenseTwin:
             ct_change = 0.0
             for c in range(self.n_cars):
                 y = rows @ X1[c * nf:(c + 1) * nf]
-                delta = m.ct_d0[b].ravel() + rc[c] - y
-                P = np.where(delta > 0.0, np.maximum(delta, 0.0) / m.ct_G, 0.0) ** 1.5
-                new = P - P0 + m.ct_kH[b].ravel() * y
+                if m.contact_name == "linear":  # a spring of constant stiffness k_H0
+                    P = P0 + m.ct_kH[b].ravel() * (rc[c] - y)
+                    new = m.ct_kH[b].ravel() * rc[c]
+                else:
+                    delta = m.ct_d0[b].ravel() + rc[c] - y
+                    P = np.where(delta > 0.0, np.maximum(delta, 0.0) / m.ct_G, 0.0) ** 1.5
+                    new = P - P0 + m.ct_kH[b].ravel() * y
                 if self.nc:
                     ct_change = max(ct_change, float(np.max(np.abs(new - self.ct_f[c]) / P0)))
                 self.ct_f[c] = new
@@ -441,7 +466,9 @@ def naive_interface_forces(m, b, q1, fc, G, onb):
 
 
 def naive_wheel_outputs(m, b, fk):
-    """(P (n_cars, nws, 2) left/right, H, Q/P flange-side, Q/P proportional, dP/P)."""
+    """(P (n_cars, nws, 2) left/right, H, Q/P flange-side, Q/P proportional, dP/P, each
+    wheel's lateral force Q (n_cars, nws, 2: all of H on the flange-side wheel), Q/P per
+    wheel (the worse wheel))."""
     def pick(col):
         return np.where(col >= 0, fk[:, np.maximum(col, 0)], 0.0)
 
@@ -454,7 +481,10 @@ def naive_wheel_outputs(m, b, fk):
         qp_flange = np.where(flange > 0.0, np.abs(H) / flange, np.inf)
         qp_prop = np.where(P > 0.0, np.abs(H) / P, np.inf)
     dpp = (m.P_static[b] - loads) / m.P_static[b]
-    return loads, H, qp_flange, qp_prop, dpp
+    Q = np.stack([np.where(H >= 0.0, H, 0.0), np.where(H < 0.0, H, 0.0)], axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        per_wheel = np.where(loads > 0.0, np.abs(Q) / loads, np.inf)
+    return loads, H, qp_flange, qp_prop, dpp, Q, per_wheel.max(axis=-1)
 
 
 def naive_step(m, b, st, currents, act_cmd):
@@ -490,7 +520,7 @@ def naive_step(m, b, st, currents, act_cmd):
     out.update(zip(("obs_acc", "stroke", "act_force"), naive_car_outputs(m, b, u, udd, f_act),
                    strict=True))
     _, fk = naive_interface_forces(m, b, q1, fc, G, onb)
-    out.update(zip(("wheel_load", "lateral_force", "qp_flange", "qp_prop", "dpp"),
-                   naive_wheel_outputs(m, b, fk), strict=True))
+    out.update(zip(("wheel_load", "lateral_force", "qp_flange", "qp_prop", "dpp",
+                    "wheel_lateral_force", "qp_wheel"), naive_wheel_outputs(m, b, fk), strict=True))
     state = dict(q=q, qd=qd, qdd=qdd, u=u, ud=ud, udd=udd, f_act=f_act, lim_u=lim_u, lim_w=lim_w)
     return state, out

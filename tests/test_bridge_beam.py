@@ -7,7 +7,7 @@ import pytest
 
 from limenv.bridge import uniform_beam_bridge
 
-# Biggs / Yang-Yau beam (MODEL.md verification oracles)
+# Biggs / Yang-Yau beam (docs/MODEL.md verification oracles)
 L, EI, MASS = 25.0, 2.87e9 * 2.90, 2303.0
 
 

@@ -54,7 +54,7 @@ def test_shear_centre_tends_to_open_i_section():
 def test_paper_girder_reaches_the_inferred_mass():
     cfg = BoxSectionConfig()
     p = box_girder_properties(cfg)
-    # MODEL.md: about 5.1 m^2 of concrete, 21 t/m with the 76.0 kN/m secondary load
+    # docs/MODEL.md: about 5.1 m^2 of concrete, 21 t/m with the 76.0 kN/m secondary load
     assert p.area == pytest.approx(5.1, rel=0.02)
     assert p.area * cfg.density + 76.0e3 / 9.81 == pytest.approx(21.0e3, rel=0.02)
     assert 0.0 < p.shear_centre_z < p.centroid_z < cfg.height

@@ -10,9 +10,9 @@ import pytest
 
 from limenv.cli import build_parser
 from limenv.paper import PAPER_BAND, PAPER_CONTACT, PAPER_SHORT_WAVE
+from limenv.sim.contacts import CONTACT_MODES
 from limenv.track import SPECTRUM_NAMES
 from limenv.track.shortwave import SHORT_WAVE_NAMES
-from limenv.vehicle.contact import CONTACT_MODES
 
 COMMANDS = ("simulate", "paper", "track")
 TRACK_OPTIONS = ("--irregularity", "--spectrum", "--profile", "--band", "--short-wave",

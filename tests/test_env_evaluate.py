@@ -40,7 +40,7 @@ def twin(rows: np.ndarray, done: np.ndarray, schema, z0: float, cfg) -> np.ndarr
         acc = schema.view(r, "carbody_acc").reshape(n, -1)
         gap = schema.view(r, "gap").reshape(n, -1)
         gap_min = schema.view(r, "gap_min").reshape(n, -1)
-        qp = schema.view(r, "qp_flange").reshape(n, -1)
+        qp = schema.view(r, "qp_wheel").reshape(n, -1)
         dpp = schema.view(r, "dpp").reshape(n, -1)
         deck_d = schema.view(r, "deck_disp")  # (n, span, lateral/vertical)
         deck_a = schema.view(r, "deck_acc")
@@ -104,10 +104,10 @@ def test_evaluation_of_extreme_rows_equals_the_twin(env):
     B, R = 5, 4
     rows = rng.normal(0.0, 1.0, (B, R, schema.width))
     for name, centre, spread in (("gap", z0, 0.006), ("gap_min", z0, 0.006),
-                                 ("qp_flange", 0.5, 0.4), ("dpp", 0.3, 0.5)):
+                                 ("qp_wheel", 0.5, 0.4), ("dpp", 0.3, 0.5)):
         v = schema.view(rows.reshape(B * R, -1), name)
         v[:] = centre + spread * rng.normal(size=v.shape)
-    rows[1, 0, schema.column("qp_flange", 0, 2)] = np.nan
+    rows[1, 0, schema.column("qp_wheel", 0, 2)] = np.nan
     rows[2, 1, schema.column("carbody_acc", 1, 3)] = np.inf
     rows[3, 0, schema.column("gap", 0, 0)] = 0.02  # beyond the LIM's fit range
     rows[4, 2, schema.column("dpp", 1, 0, 1)] = 1.5  # a lifted wheel
@@ -127,13 +127,13 @@ def test_a_non_finite_qp_or_dpp_is_a_violation(env):
     u = env.unwrapped
     schema = u.batch.schema
     z0 = float(u.batch.shared.lim_z0)
-    cases = (("qp_flange", np.nan), ("qp_flange", np.inf), ("qp_flange", -np.inf),
+    cases = (("qp_wheel", np.nan), ("qp_wheel", np.inf), ("qp_wheel", -np.inf),
              ("dpp", np.nan), ("dpp", np.inf), ("dpp", -np.inf), (None, 0.0))
     B, R = len(cases), 3
     rows = np.zeros((B, R, schema.width))
-    for name, value in (("gap", z0), ("gap_min", z0), ("qp_flange", 0.1), ("dpp", 0.1)):
+    for name, value in (("gap", z0), ("gap_min", z0), ("qp_wheel", 0.1), ("dpp", 0.1)):
         schema.view(rows.reshape(B * R, -1), name)[:] = value
-    where = {"qp_flange": (1, 0), "dpp": (1, 0, 1)}  # car 1, its first wheelset
+    where = {"qp_wheel": (1, 0), "dpp": (1, 0, 1)}  # car 1, its first wheelset
     for b, (name, value) in enumerate(cases):
         if name is not None:
             rows[b, 1, schema.column(name, *where[name])] = value

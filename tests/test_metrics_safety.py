@@ -57,7 +57,7 @@ def test_offload_hand_values():
 
 
 def test_prudhomme_limit():
-    # REFERENCE-DATA: 12.75 t axle -> 44.6 kN, computed with 1 t = 10 kN (P0 = 127.5 kN)
+    # docs/REFERENCE-DATA.md: 12.75 t axle -> 44.6 kN, computed with 1 t = 10 kN (P0 = 127.5 kN)
     assert prudhomme_limit(127.5e3) == pytest.approx(44.6e3, abs=0.05e3)
     # with standard gravity the same axle gives 0.85 (10 + 125.03/3) kN
     assert prudhomme_limit(12.75e3 * 9.80665) == pytest.approx(43.93e3, abs=0.01e3)

@@ -22,7 +22,7 @@ def sine(amplitude, frequency, duration=DURATION, dt=DT):
 
 
 def b_vertical(f):
-    """B_z as printed in REFERENCE-DATA.md section 4."""
+    """B_z as printed in docs/REFERENCE-DATA.md section 4."""
     return 0.588 * np.sqrt((1.911 * f**2 + (0.25 * f**2) ** 2)
                            / ((1 - 0.277 * f**2) ** 2 + (1.563 * f - 0.0368 * f**3) ** 2))
 
@@ -58,7 +58,7 @@ def test_spectral_and_classic_forms_agree_for_sinusoids(direction, frequency):
 
 
 def test_classic_form_equals_the_g_form():
-    # REFERENCE-DATA: W = 7.08 (A^3 F / f)^0.1 with A in g equals 0.896 (a^3 F / f)^0.1 in cm/s^2
+    # docs/REFERENCE-DATA.md: W = 7.08 (A^3 F / f)^0.1 with A in g equals 0.896 (a^3 F / f)^0.1 in cm/s^2
     a, f = 1.2, 2.0
     expected = 7.08 * ((a / G) ** 3 * (0.325 * f**2) / f) ** 0.1
     assert sperling_index_sinusoid(a, f, "vertical") == pytest.approx(expected, rel=2e-3)

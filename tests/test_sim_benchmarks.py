@@ -7,6 +7,7 @@ from limenv.bridge.model import uniform_beam_bridge
 from limenv.lim import LimConfig
 from limenv.sim import kernel
 from limenv.sim.assembly import build_kernel_model, initial_state, workspace_for
+from limenv.sim.contacts import CONTACTS
 from limenv.sim.outputs import OutputSchema
 from limenv.sim.results import VERTICAL
 from limenv.vehicle import sprung_mass_car
@@ -15,21 +16,24 @@ from limenv.vehicle import sprung_mass_car
 def run_single_vehicle(bridge, car, speed, dt, n_steps, x0=0.0):
     """One vehicle from x0 over a bridge with a perfect track; per-step outputs."""
     irr = np.zeros((4, 3, 3))
-    shared, passages, _ = build_kernel_model(bridge, [car], [speed], [x0], [irr], [x0 - 1.0],
-                                             1e3, np.zeros(1), LimConfig(), dt, 0.0)
+    rigid = CONTACTS["rigid"]
+    shared, passages, _, (cs, cp) = build_kernel_model(bridge, [car], [speed], [x0], [irr], [x0 - 1.0],
+                                             1e3, np.zeros(1), LimConfig(), dt, 0.0,
+                                             contact=rigid)
     st = initial_state(shared, passages, 1)
     ws = workspace_for(shared, passages, 1)
     schema = OutputSchema.of_model(shared, passages, 1)
     out = np.zeros((1, n_steps, schema.width))
     done = np.zeros(1, dtype=np.int64)
-    kernel.step_batch(shared, passages, st, ws, schema.layout, np.ones((1, 0)), np.zeros((1, 0)), np.array([n_steps]), out,
+    kernel.step_batch(shared, passages, st, ws, schema.layout, cs, cp, rigid.state(1, 1, cp),
+                      rigid.scratch(1, 1, cp), np.ones((1, 0)), np.zeros((1, 0)), np.array([n_steps]), out,
                       done)
     assert done[0] == n_steps
     return out[0], schema
 
 
 def test_moving_sprung_mass_biggs_yang_yau():
-    """MODEL.md: L = 25 m, EI = 2.87 GPa x 2.90 m^4, m = 2303 kg/m, 5750 kg on 1595 kN/m,
+    """docs/MODEL.md: L = 25 m, EI = 2.87 GPa x 2.90 m^4, m = 2303 kg/m, 5750 kg on 1595 kN/m,
     undamped, 100 km/h, 10 modes: max midspan deflection 2.408 mm (static 2.206 mm)."""
     L, EI, m = 25.0, 2.87e9 * 2.90, 2303.0
     bridge = uniform_beam_bridge(L, EI, m, n_elem=20, n_modes=10)

@@ -1,4 +1,4 @@
-"""Elastic wheel-rail contact (contact='hertz'): oracles of CONTACT.md.
+"""Elastic wheel-rail contact (contact='hertz'): oracles of docs/CONTACT.md.
 
 - static: each wheel compressed by G P0^(2/3), the static deck load as on the rigid track;
 - P2 force of a dipped joint against the Jenkins formula with the track layer's Mt, Kt, Ct;
@@ -36,7 +36,7 @@ def test_hertz_constant_and_track_layer_follow_their_formulas():
     c = HertzContact()
     assert c.G == pytest.approx(4.57e-8 * 0.365 ** -0.149, rel=1e-12)
     assert zhai_hertz_constant(0.5) == pytest.approx(4.57e-8 * 0.5 ** -0.149, rel=1e-12)
-    # CONTACT.md: about 0.08 mm and 1.0 GN/m at 55 kN
+    # docs/CONTACT.md: about 0.08 mm and 1.0 GN/m at 55 kN
     assert c.compression(55e3) == pytest.approx(0.077e-3, rel=0.05)
     assert c.tangent_stiffness(55e3) == pytest.approx(1.07e9, rel=0.05)
     assert c.force(c.compression(61e3)) == pytest.approx(61e3, rel=1e-12)
@@ -202,7 +202,7 @@ def test_long_waves_give_the_rigid_response():
 
 @pytest.mark.slow
 def test_wheel_loads_converge_with_the_band_edge_only_on_elastic_contacts():
-    """Band independence (CONTACT.md): moving the short band edge from 0.3 m to 0.1 m (Sato
+    """Band independence (docs/CONTACT.md): moving the short band edge from 0.3 m to 0.1 m (Sato
     short waves, 70 km/h, the paper's 4-car tare train, mean over seeds 1-5 of each
     passage's largest dP/P) changes the elastic contact's dP/P, raw and filtered, by less
     than 15 %, and the rigid wheelsets' raw dP/P by more: the waves of 0.1-0.3 m (65-194 Hz)

@@ -86,7 +86,7 @@ def test_creep_static_equilibrium_balances_the_weight_without_lateral_force():
     lim = view["lim_force"][-1].sum()
     assert view["wheel_load"][-1].sum() == pytest.approx(sc.n_cars * weight + lim, rel=1e-9)
     assert np.abs(view["lateral_force"][-1]).max() < 1e-6 * weight
-    qp = view["qp_flange"][-1]
+    qp = view["qp_wheel"][-1]
     assert np.ptp(qp) < 1e-9 and qp.min() > 0.0
     assert np.abs(sim.batch.state.u[0][:, WHEELSET_Y]).max() < 1e-9
 
@@ -112,4 +112,4 @@ def test_creep_passage_speed_rebuilds_the_car():
                                                   run_in=5.0))
     c = BatchSimulator([Scenario(contact="creep", speed_kmh=90.0, n_cars=1, run_in=5.0)])
     np.testing.assert_array_equal(a.passages.C[0], c.passages.C[0])
-    np.testing.assert_array_equal(a.passages.cr_damp[0], c.passages.cr_damp[0])
+    np.testing.assert_array_equal(a.contact_passages.damp[0], c.contact_passages.damp[0])

@@ -166,12 +166,15 @@ def test_creep_kernel_equals_dense_twin():
 
     def wheel_forces(out, b, twin):
         Q = twin.cr_Q.reshape(2, 4, 2)
-        worst["diff"] = max(worst["diff"], np.abs(b.ws.cr_Q[0] - twin.cr_Q).max())
+        worst["diff"] = max(worst["diff"], np.abs(b.contact_scratch.Q[0] - twin.cr_Q).max())
         worst["scale"] = max(worst["scale"], np.abs(Q).max())
         # Q/P per wheel, the worse wheel of each wheelset
         want = (np.abs(Q) / twin.ct_P.reshape(2, 4, 2)).max(axis=2).ravel()
-        np.testing.assert_allclose(out[0, 0, b.layout.qp_flange:b.layout.qp_flange + 8], want,
+        np.testing.assert_allclose(out[0, 0, b.layout.qp_wheel:b.layout.qp_wheel + 8], want,
                                    rtol=1e-8)
+        # each wheel's force on its rail is the reverse of the rail's on it
+        got_q = out[0, 0, b.layout.wheel_lateral_force:b.layout.wheel_lateral_force + 16]
+        np.testing.assert_allclose(got_q, -twin.cr_Q.ravel(), rtol=1e-8, atol=1e-9 * np.abs(Q).max())
 
     out, b = _against_dense_twin("creep", {(0, 2): 2e3}, wheel_forces)  # lateral actuator force
     assert np.abs(out[0, 0, b.layout.lateral_force:b.layout.lateral_force + 8]).max() > 0.0

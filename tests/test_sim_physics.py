@@ -54,7 +54,7 @@ def test_crawl_speed_equals_static_influence_line():
 @pytest.mark.slow
 def test_time_step_convergence():
     """dt = 1 ms vs 0.25 ms: max deck displacement within 1 %, max car-body
-    acceleration within 3 % (MODEL.md)."""
+    acceleration within 3 % (docs/MODEL.md)."""
     coarse = run(speed_kmh=70.0, dt=1e-3).paper_maxima()
     fine = run(speed_kmh=70.0, dt=2.5e-4).paper_maxima()
     key_d = "deck_vertical_displacement_mm"

@@ -83,9 +83,11 @@ def test_car_rhs(case):
     fc0 = np.zeros((n_cars, ni))
     patterns = (m.uu_count, m.uu_cols, m.uw_count, m.uw_cols, m.wu_count, m.wu_cols, m.ww_count,
                 m.ww_cols)
-    stages.car_rhs(u, ud, udd, f_act, wc, m.a0, m.a1, m.a2, m.M[B], m.C[B], m.K_uw[B], m.C_uw[B],
-                   m.B_act[B], m.Khat_inv[B], m.Q[B], m.C_wu[B], m.K_ww[B], m.C_ww[B], m.M_ww[B],
-                   m.f_static[B], patterns, np.zeros(nf), np.zeros(nf), base_u, ubar0, fc0)
+    car = case["batch"].passages._replace(**{k: getattr(m, k)[B] for k in (
+        "M", "C", "K_uw", "C_uw", "B_act", "Khat_inv", "Q", "C_wu", "K_ww", "C_ww", "M_ww",
+        "f_static")})
+    stages.car_rhs(u, ud, udd, f_act, wc, m.a0, m.a1, m.a2, car, patterns, np.zeros(nf),
+                   np.zeros(nf), base_u, ubar0, fc0)
     want = naive.naive_car_rhs(m, B, u, ud, udd, f_act, wc)
     for got, w in zip((base_u, ubar0, fc0), want, strict=True):
         close(got, w)
@@ -220,12 +222,13 @@ def test_outputs(case):
     close(fk, want_fk)
 
     fk[0, m.ws_iface[0, 2]] = 1e3  # a lifted wheelset: P < 0, Q/P infinite
-    stages.wheel_outputs(fk, m.ws_iface, m.half_spacing, m.P_static[B], row, lay.wheel_load,
-                         lay.lateral_force, lay.qp_flange, lay.qp_prop, lay.dpp)
-    loads, H, qp_flange, qp_prop, dpp = naive.naive_wheel_outputs(m, B, fk)
+    stages.wheel_outputs(fk, m.ws_iface, m.half_spacing, m.P_static[B], row, lay)
+    want_all = naive.naive_wheel_outputs(m, B, fk)
+    H, qp_prop = want_all[1], want_all[3]
     assert np.isinf(qp_prop[0, 0]) and (H > 0).any() and (H < 0).any()
-    for col, want in zip((lay.wheel_load, lay.lateral_force, lay.qp_flange, lay.qp_prop, lay.dpp),
-                         (loads, H, qp_flange, qp_prop, dpp), strict=True):
+    cols = (lay.wheel_load, lay.lateral_force, lay.qp_flange, lay.qp_prop, lay.dpp,
+            lay.wheel_lateral_force, lay.qp_wheel)
+    for col, want in zip(cols, want_all, strict=True):
         close(row[col:col + want.size], want.ravel())
 
 

@@ -30,7 +30,7 @@ def quad_rms_mm(spectrum, component, band):
     return math.sqrt(total) * 1e3
 
 
-# Published RMS values [mm] (REFERENCE-DATA 3.1, 3.2, 3.3 and 3.4): (spectrum, component,
+# Published RMS values [mm] (docs/REFERENCE-DATA.md 3.1, 3.2, 3.3 and 3.4): (spectrum, component,
 # band [m], value, half a unit of its last printed digit).
 PUBLISHED_RMS = [
     ("fra6", "vertical", (2, 50), 2.298, 0.0005),
@@ -59,7 +59,7 @@ def test_psd_integral_matches_published_rms(name, component, band, value, tol):
 
 
 def test_german_formulas_and_cross_level_angle():
-    # ORE B176 forms typed from REFERENCE-DATA 3.2 (low interference).
+    # ORE B176 forms typed from docs/REFERENCE-DATA.md 3.2 (low interference).
     w = np.array([0.05, 0.3, 1.0, 4.0])
     wc, wr, ws, b = 0.8246, 0.0206, 0.4380, 0.75
     a_v, a_a, a_g = 4.032e-7, 2.119e-7, 5.32e-8
@@ -117,7 +117,7 @@ def test_long_sample_rms_matches_psd_integral(name, jitter):
 
 
 def test_fra6_vertical_2_50_sample_against_published_target():
-    # REFERENCE-DATA 3.4: class 6 vertical, lambda 2-50 m, 20 km sample -> 2.298 mm.
+    # docs/REFERENCE-DATA.md 3.4: class 6 vertical, lambda 2-50 m, 20 km sample -> 2.298 mm.
     sample = make_irregularity("fra6", np.random.default_rng(3), 0.0, 20_000.0, (2.0, 50.0))
     z = sample.components_on_grid(0.0, 0.1, 200_000).vertical
     assert np.sqrt(np.mean(z**2)) * 1e3 == pytest.approx(2.298, rel=0.01)

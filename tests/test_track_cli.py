@@ -14,7 +14,7 @@ def test_track_json_fra6_band_2_50(capsys):
                  "--length", "2000", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     vertical = out["components"]["vertical"]
-    # Published target (REFERENCE-DATA 3.4): 2.298 mm.
+    # Published target (docs/REFERENCE-DATA.md 3.4): 2.298 mm.
     assert vertical["target_rms_mm"] == pytest.approx(2.298, abs=5e-4)
     for row in out["components"].values():
         assert row["sample_rms_mm"] == pytest.approx(row["target_rms_mm"], rel=0.02)

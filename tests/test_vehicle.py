@@ -207,7 +207,7 @@ def test_static_equilibrium(load):
 
 def test_load_cases_against_paper():
     cfg = VehicleConfig()
-    # M_c(AW0) = 33.45 t - 4 (109.38 - 74.95) kN / g (MODEL.md)
+    # M_c(AW0) = 33.45 t - 4 (109.38 - 74.95) kN / g (docs/MODEL.md)
     assert cfg.car_body_mass_for("AW0") == pytest.approx(MC - 4 * 34.43e3 / G, rel=1e-12)
     np.testing.assert_allclose(cfg.car_body_inertia_for("AW0"),
                                np.array([35e3, 150e3, 145e3]) * cfg.car_body_mass_for("AW0") / MC)

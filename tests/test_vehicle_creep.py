@@ -1,9 +1,9 @@
-"""Tangential wheel-rail contact: oracles of CONTACT.md for its building blocks.
+"""Tangential wheel-rail contact: oracles of docs/CONTACT.md for its building blocks.
 
 - Kalker's table: the published entries, his asymptotes for a narrow ellipse (a/b -> 0),
   C11 = C22 at Poisson's ratio 0;
 - Hertz's ellipse: the closed form of a circular contact, the compression against Zhai's
-  constant and the patch length of CONTACT.md;
+  constant and the patch length of docs/CONTACT.md;
 - the creep law: Kalker's linear law at small creepage, mu N at large creepage (Shen,
   Hedrick and Elkins);
 - the contact geometry: a cone's equivalent conicity with the wheelset's roll in closed
@@ -127,7 +127,7 @@ def test_creep_coefficients_scale_with_the_ellipse():
     c11, c22, c23, c33 = kalker_coefficients(a / b, NU)
     assert cc.f11 == pytest.approx(G * a * b * c11, rel=1e-12)
     assert cc.f23 == pytest.approx(G * (a * b) ** 1.5 * c23, rel=1e-12)
-    assert 5e6 < cc.f22 < 10e6  # CONTACT.md: of order 5-10 MN at 50-60 kN
+    assert 5e6 < cc.f22 < 10e6  # docs/CONTACT.md: of order 5-10 MN at 50-60 kN
     # the load scaling is that of a fresh ellipse at the other load
     other = creep_coefficients(90e3, 0.5 / 0.365, 0.5 / 0.3, E, NU)
     np.testing.assert_allclose(cc.at(90e3), [other.f11, other.f22, other.f23, other.f33],

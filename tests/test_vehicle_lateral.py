@@ -1,8 +1,8 @@
-"""Lateral dynamics on rigid straight track: oracles of CONTACT.md and the issue.
+"""Lateral dynamics on rigid straight track: oracles of docs/CONTACT.md and the issue.
 
 - a free wheelset rolls with Klingel's wavelength 2 pi sqrt(r0 b / lambda_e) (2 %), also at
   a time step that an explicit scheme could not take against the creep damping f/V;
-- a rigid two-axle bogie with the bogie formula (3 %): exactly CONTACT.md's for f11 = f22,
+- a rigid two-axle bogie with the bogie formula (3 %): exactly docs/CONTACT.md's for f11 = f22,
   its general form sqrt(1 + f22 d^2 / (f11 b^2)) for Kalker's coefficients;
 - the lateral car reuses the project's car matrices (naive twin: the lateral block of
   build_car with the LIM stiffness);
@@ -69,7 +69,7 @@ def _bogie_wavelength(model, guidance, speed=3.0):
 
 
 def test_rigid_bogie_follows_the_bogie_formula(contact):
-    """CONTACT.md's formula holds for pure creep with f11 = f22 (its derivation's
+    """docs/CONTACT.md's formula holds for pure creep with f11 = f22 (its derivation's
     assumption): here f22 := f11 and no spin coefficients."""
     model = rigid_bogie()
     guidance = guidance_model(contact, R0, model.wheel_loads)
@@ -85,7 +85,7 @@ def test_rigid_bogie_follows_the_bogie_formula(contact):
 
 def test_rigid_bogie_with_kalkers_coefficients(contact):
     """With f22 < f11 (Kalker) the quasi-static creep balance gives
-    2 pi sqrt((r0 b / lambda) (1 + f22 d^2 / (f11 b^2))): shorter than CONTACT.md's."""
+    2 pi sqrt((r0 b / lambda) (1 + f22 d^2 / (f11 b^2))): shorter than docs/CONTACT.md's."""
     model = rigid_bogie()
     guidance = guidance_model(contact, R0, model.wheel_loads)
     _, lam, b = _klingel(guidance)

@@ -1,11 +1,11 @@
-"""Configuration of the elevated bridge (paper Sec. 3.1, Fig. 7; MODEL.md "Bridge").
+"""Configuration of the elevated bridge (paper Sec. 3.1, Fig. 7; docs/MODEL.md "Bridge").
 
 Defaults are the paper's case: three simply supported 29.9 m spans on two 10 m
 piers, a trapezoidal single-cell prestressed-concrete box girder 1.7 m deep,
 9.3 m wide at the top and 3.99 m at the bottom, 76.0 kN/m secondary load carried
 as added mass, 40 modes with 2 % damping.
 
-The paper gives no plate thicknesses. MODEL.md infers from the paper's deck
+The paper gives no plate thicknesses. docs/MODEL.md infers from the paper's deck
 deflections (4.11 mm crush, 2.69 mm tare at f1 = 3.16 Hz) a total girder mass of
 about 21 t/m, i.e. about 5.1 m^2 of concrete at 2600 kg/m^3 next to the 7.75 t/m
 of secondary load. The default plates below (0.26 m slabs, 0.24 m mean
@@ -43,7 +43,7 @@ class BoxSectionConfig:
     top_haunch_depth: float = 0.30  # m, vertical leg of each top haunch triangle (inferred)
     bottom_haunch_width: float = 0.30  # m, horizontal leg of each bottom haunch (inferred)
     bottom_haunch_depth: float = 0.30  # m, vertical leg of each bottom haunch (inferred)
-    density: float = 2600.0  # kg/m^3, prestressed concrete (MODEL.md)
+    density: float = 2600.0  # kg/m^3, prestressed concrete (docs/MODEL.md)
 
     def __post_init__(self) -> None:
         self.validate()
@@ -90,7 +90,7 @@ class PierConfig:
 class BridgeConfig:
     """The whole bridge: spans, girder, piers, bearings, modes and damping.
 
-    Bearings (MODEL.md): each span has a fixed end (longitudinal, lateral and
+    Bearings (docs/MODEL.md): each span has a fixed end (longitudinal, lateral and
     vertical translation and torsion tied to the support) at its start and a
     sliding end (longitudinal translation free) at its end; bending rotations
     are released at both. Abutments are rigid, pier bases fixed.

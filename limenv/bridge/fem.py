@@ -1,6 +1,6 @@
 """3-D frame finite elements: 12-DOF Euler-Bernoulli beams, assembly, constraints.
 
-Nodal DOFs (global axes, MODEL.md conventions): (u_x, u_y, u_z, theta_x,
+Nodal DOFs (global axes, docs/MODEL.md conventions): (u_x, u_y, u_z, theta_x,
 theta_y, theta_z). Along an element, axial displacement and twist are linear,
 bending deflections are cubic Hermite with theta_z = dv/dx and theta_y = -dw/dx
 in the element's local axes. Stiffness and consistent mass come from 4-point

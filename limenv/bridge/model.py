@@ -1,6 +1,6 @@
 """Modal model of the bridge: frame FE, calibration, modes and track-line tables.
 
-``build_bridge(cfg)`` assembles the 3-D frame of MODEL.md (girders per span on
+``build_bridge(cfg)`` assembles the 3-D frame of docs/MODEL.md (girders per span on
 bearings, piers fixed at the base, rigid abutments), calibrates it to the
 paper's first vertical and lateral frequencies, solves the generalized
 eigenproblem with ``scipy.linalg.eigh`` and samples the mass-normalized modes
@@ -198,7 +198,7 @@ class _Frame:
 
 
 def _girder_beam(cfg: BridgeConfig, sec: SectionProperties, E: float) -> BeamProperties:
-    """Girder + secondary load about the shear-centre axis (MODEL.md: mass with rotary inertia)."""
+    """Girder + secondary load about the shear-centre axis (docs/MODEL.md: mass with rotary inertia)."""
     rho = cfg.section.density
     m_g = rho * sec.area
     m_s = cfg.secondary_load / cfg.gravity
@@ -270,7 +270,7 @@ def _assemble(cfg: BridgeConfig, sec: SectionProperties, E: float, pier_width: f
             fa.add_element(a, b, girder)
         girder_nodes.append(nodes)
         # bearings: fixed at the span start, sliding at its end; torsion restrained,
-        # bending rotations free (MODEL.md)
+        # bending rotations free (docs/MODEL.md)
         for end, support, fixed in ((nodes[0], s, True), (nodes[-1], s + 1, False)):
             dofs = [0, 1, 2, 3] if fixed else [1, 2, 3]
             if support in pier_tops:

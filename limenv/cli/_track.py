@@ -7,9 +7,9 @@ from __future__ import annotations
 import argparse
 
 from limenv.sim.config import DEFAULT_BAND, DEFAULT_SPECTRUM
+from limenv.sim.contacts import CONTACT_MODES
 from limenv.track import SPECTRUM_NAMES
 from limenv.track.shortwave import SHORT_WAVE_NAMES
-from limenv.vehicle.contact import CONTACT_MODES
 
 
 def _numbers(values) -> str:

@@ -361,16 +361,16 @@ def _apply_actions(params, state, actions, res):
 
 
 @njit(cache=True, inline="always")
-def _physics_steps(m, p, st, ws, lay, state, b):
+def _physics_steps(m, p, st, ws, lay, contact, state, b):
     """Passage ``b``'s physics steps of the control step (``advance_passage``)."""
-    state.done[b] = advance_passage(m, p, st, ws, b, state.currents[b], state.forces[b],
-                                    state.n_steps[b], state.rows[b], lay)
+    state.done[b] = advance_passage(m, p, st, ws, contact, b, state.currents[b],
+                                    state.forces[b], state.n_steps[b], state.rows[b], lay)
 
 
 @njit(cache=True, inline="always")
-def _physics_serial(m, p, st, ws, lay, state):
+def _physics_serial(m, p, st, ws, lay, contact, state):
     for b in range(state.done.shape[0]):
-        _physics_steps(m, p, st, ws, lay, state, b)
+        _physics_steps(m, p, st, ws, lay, contact, state, b)
 
 
 @njit(cache=True, inline="always")
@@ -402,19 +402,20 @@ def _close_passages(p, st, params, state, actions, res, tr):
 
 
 @njit(cache=True, nogil=True)
-def step_passages(m, p, st, ws, lay, params, state, actions, res, tr):
+def step_passages(m, p, st, ws, lay, cs, cp, cst, cw, params, state, actions, res, tr):
     """One control step of every passage of a batch in one call: the actions (B, n_action)
     clipped and applied (``apply_actions``; a non-finite one returns 1 before anything
     changes), ``state.n_steps[b]`` physics steps of passage ``b`` (``limenv.sim.kernel``;
     ``substeps``, fewer in a passage's last control step), then the evaluation
     (``evaluate_steps``, ``close_steps``) and the observation (``observe_passages``) into
     ``res``; passage 0's step goes into the trace ``tr`` (a ``limenv.env.trace.Trace``;
-    capacity 0: no trace). ``m, p, st, ws, lay``: the solver's ``SolverArgs``;
+    capacity 0: no trace). ``m, p, st, ws, lay, cs, cp, cst, cw``: the solver's
+    ``SolverArgs`` (passed through as they are);
     ``params``: ``EnvParams``; ``state``: ``EnvState``; ``res``: ``StepOutput``.
     Returns 0."""
     if _apply_actions(params, state, actions, res):
         return 1
-    _physics_serial(m, p, st, ws, lay, state)
+    _physics_serial(m, p, st, ws, lay, (cs, cp, cst, cw), state)
     _close_passages(p, st, params, state, actions, res, tr)
     return 0
 

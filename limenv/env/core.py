@@ -374,7 +374,7 @@ class LimBridgeEnv(Env):
             vehicle: ``limenv.vehicle.VehicleConfig`` (default: the paper's car; the LIM
                 model is ``vehicle.lim``).
             hertz: ``limenv.vehicle.contact.HertzContact``, the normal contact and track
-                layer of 'hertz' and 'creep' (default: CONTACT.md's data).
+                layer of 'hertz' and 'creep' (default: docs/CONTACT.md's data).
             creep: ``limenv.vehicle.guidance.CreepContact``, the wheel profile, friction
                 and flange of 'creep' (default: a 1:20 cone on CHN60, mu 0.3).
 

@@ -53,7 +53,8 @@ class StepEvaluator:
     def __init__(self, sim, cfg):
         m = sim.shared
         sc = sim.schema
-        spans = [x for name in ("carbody_acc", "gap", "gap_min", "qp_flange", "dpp")
+        # Q/P per wheel (qp_wheel): under every contact the same definition
+        spans = [x for name in ("carbody_acc", "gap", "gap_min", "qp_wheel", "dpp")
                  for x in (sc[name].offset, sc[name].stop)]
         self.cols = np.array([*spans, sc["deck_disp"].offset, sc["deck_acc"].offset,
                               sc.size("span")], dtype=np.int64)

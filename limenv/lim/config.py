@@ -1,4 +1,4 @@
-"""LIM normal-force configuration (paper Eq. 1, Sec. 3.1; MODEL.md "Electromagnetic force")."""
+"""LIM normal-force configuration (paper Eq. 1, Sec. 3.1; docs/MODEL.md "Electromagnetic force")."""
 
 from __future__ import annotations
 
@@ -22,7 +22,7 @@ class LimConfig:
 
     The normal force is the integral of a force density over the motor footprint
     (paper Eqs. 1-3), scaled so that the level motor at the design gap gives the design
-    force (MODEL.md decision: the paper's 31.96 kN equals f(10 mm) x width, not x area).
+    force (docs/MODEL.md decision: the paper's 31.96 kN equals f(10 mm) x width, not x area).
     """
 
     design_gap: float = 0.010  # Z0, static mechanical gap [m] (paper Sec. 3.1)
@@ -37,7 +37,7 @@ class LimConfig:
     valid_gap_max: float = 0.014  # upper end (fit vertex 13.98 mm); density held above it [m]
     min_clearance: float = 0.003  # mechanical gap at or below which the motor collides [m]
     law: str = "paper"  # 'paper' (Eq. 1 fit) or 'inverse_square' (F0 (g_e0/(g_e0+Z-Z0))^2)
-    effective_gap: float = 0.020  # g_e0 of the inverse-square law [m] (REFERENCE-DATA §5)
+    effective_gap: float = 0.020  # g_e0 of the inverse-square law [m] (docs/REFERENCE-DATA.md §5)
 
     def __post_init__(self) -> None:
         self.validate()

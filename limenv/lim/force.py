@@ -12,7 +12,7 @@ times the current factor (I/I0)^2, their derivatives with respect to (dz, slope_
 the minimum gap and two flags (gap outside the valid range somewhere on the footprint; minimum
 gap at or below the clearance = collision).
 
-'paper' law: the quadratic of Eq. 1, held at the range end outside the valid range (MODEL.md).
+'paper' law: the quadratic of Eq. 1, held at the range end outside the valid range (docs/MODEL.md).
 Where the footprint lies inside the range the integrals are closed forms of the moments of the
 rectangle. Where it straddles a range end, the rectangle is cut along the straight lines
 Z = gap_min and Z = gap_max into convex polygons, and each piece (a polynomial of degree <= 3
@@ -185,7 +185,7 @@ def lim_force(dz, slope_x, slope_y, current_factor, params):
         else:
             _paper_straddling(gc, slope_x, slope_y, hl, hw, c0, c1, c2, g_lo, g_hi, acc)
     else:
-        # inverse square in the effective gap (MODEL.md option)
+        # inverse square in the effective gap (docs/MODEL.md option)
         dens = f0 / area
         for i in range(n_gauss):
             x = hl * params[13 + i]
@@ -240,7 +240,7 @@ class LimForce(NamedTuple):
 
 
 def current_factor(current_ratio: float) -> float:
-    """Force factor (I/I0)^2 for a primary current ratio I/I0 (MODEL.md, fixed slip)."""
+    """Force factor (I/I0)^2 for a primary current ratio I/I0 (docs/MODEL.md, fixed slip)."""
     return v.non_negative("current_ratio", current_ratio) ** 2
 
 

@@ -49,7 +49,7 @@ OBS_POINTS = ("vertical centre", "vertical front bogie", "vertical rear bogie",
               "lateral centre", "lateral front bogie", "lateral rear bogie")
 
 # Signals drawn in the time-series panes of the default blueprint, in that order.
-PLOTTED = ("gap", "carbody_acc", "qp_flange", "dpp", "deck_disp", "deck_acc", "actuator_force")
+PLOTTED = ("gap", "carbody_acc", "qp_wheel", "dpp", "deck_disp", "deck_acc", "actuator_force")
 # Signals recorded by default (``signals="all"``: every one of ``SIGNAL_DOC`` but time).
 DEFAULT_SIGNALS = ("x_front", *PLOTTED)
 
@@ -87,9 +87,9 @@ def series_labels(name: str, shape: tuple[int, ...], actuator_names: Sequence[st
             f"motor {k + 1}" for k in range(rest[0])]
     elif name == "carbody_acc" and rest == (len(OBS_POINTS),):
         labels = list(OBS_POINTS)
-    elif name in ("wheel_load", "dpp"):
+    elif name in ("wheel_load", "dpp", "wheel_lateral_force"):
         labels = [f"wheelset {w + 1} {side}" for w in range(rest[0]) for side in ("left", "right")]
-    elif name in ("lateral_force", "qp_flange", "qp_prop"):
+    elif name in ("lateral_force", "qp_flange", "qp_prop", "qp_wheel"):
         labels = [f"wheelset {w + 1}" for w in range(rest[0])]
     elif name in ("stroke", "actuator_force") and len(actuator_names) == rest[0]:
         labels = list(actuator_names)

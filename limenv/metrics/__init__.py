@@ -37,6 +37,7 @@ from limenv.metrics.safety import (
     offload_factor,
     prudhomme_limit,
     prudhomme_ratio,
+    wheel_derailment_factor,
     wheelset_offload_factor,
 )
 from limenv.metrics.sperling import (
@@ -75,5 +76,6 @@ __all__ = [
     "sperling_index",
     "sperling_index_sinusoid",
     "sperling_rating",
+    "wheel_derailment_factor",
     "wheelset_offload_factor",
 ]

@@ -1,6 +1,6 @@
 """Running-safety indices from wheelset forces: Q/P, dP/P and the Prud'homme limit.
 
-Sign convention (MODEL.md "Wheel-rail forces and indices"): ``H`` is the
+Sign convention (docs/MODEL.md "Wheel-rail forces and indices"): ``H`` is the
 lateral force a wheelset exerts on the track [N], positive towards +y (to the
 LEFT of the running direction); ``P_left``, ``P_right`` are the vertical wheel
 loads on the rails [N], positive in compression (a wheel pressing down).
@@ -17,7 +17,7 @@ from limenv.metrics._arrays import broadcast, finite_array, positive_array
 
 SPLITS = ("flange", "proportional")
 
-PRUDHOMME_COEFFICIENT = 0.85  # H <= 0.85 (10 kN + P0/3) (REFERENCE-DATA section 4)
+PRUDHOMME_COEFFICIENT = 0.85  # H <= 0.85 (10 kN + P0/3) (docs/REFERENCE-DATA.md section 4)
 PRUDHOMME_CONSTANT = 10.0e3  # [N]
 PRUDHOMME_AXLE_FRACTION = 1.0 / 3.0  # [-]
 
@@ -33,7 +33,7 @@ def derailment_factor(H, P_left, P_right, split: str = "flange") -> np.ndarray:
 
     ``H`` [N]: lateral wheelset-on-track force, +y = left; ``P_left``, ``P_right`` [N]:
     vertical wheel loads. ``split`` says how ``H`` is shared between the wheels
-    (REFERENCE-DATA section 6):
+    (docs/REFERENCE-DATA.md section 6):
 
     * 'flange' (default, conservative): all of ``H`` on the wheel towards which
       the wheelset pushes, whose flange bears on its rail: the left wheel for
@@ -54,11 +54,22 @@ def derailment_factor(H, P_left, P_right, split: str = "flange") -> np.ndarray:
     return _ratio(np.abs(H), load)
 
 
+def wheel_derailment_factor(Q, P) -> np.ndarray:
+    """Derailment factor of each wheel from its own lateral force [-]: |Q| / P.
+
+    ``Q`` [N]: the wheel's lateral force on its rail; ``P`` [N]: its vertical load (same
+    shape). EN 14363 evaluates Y/Q (here Q/P) per wheel; where P <= 0 (wheel lift) the
+    result is ``inf``.
+    """
+    Q, P = broadcast(Q=finite_array("Q", Q), P=finite_array("P", P))
+    return _ratio(np.abs(Q), P)
+
+
 def offload_factor(P, P_static) -> np.ndarray:
     """Wheel offload factor dP/P = (P_static - P) / P_static per wheel [-].
 
     ``P`` [N]: dynamic wheel load(s); ``P_static`` [N] (> 0): the static load of the
-    same wheel, including the LIM attraction share (MODEL.md). Positive values
+    same wheel, including the LIM attraction share (docs/MODEL.md). Positive values
     mean unloading; report the maximum over wheels and time.
     """
     P = finite_array("P", P)
@@ -68,7 +79,7 @@ def offload_factor(P, P_static) -> np.ndarray:
 
 
 def wheelset_offload_factor(P_left, P_right) -> np.ndarray:
-    """Per-wheelset offload factor |P_L - P_R| / (P_L + P_R) [-] (REFERENCE-DATA section 4).
+    """Per-wheelset offload factor |P_L - P_R| / (P_L + P_R) [-] (docs/REFERENCE-DATA.md section 4).
 
     Equals dP / P_mean with dP = |P_L - P_R| / 2 and P_mean = (P_L + P_R) / 2; ``inf``
     where P_L + P_R <= 0.

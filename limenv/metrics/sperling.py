@@ -1,6 +1,6 @@
 """Sperling ride index W (Wz) of car-body accelerations.
 
-Two forms (REFERENCE-DATA.md section 4; GB 5599-85):
+Two forms (docs/REFERENCE-DATA.md section 4; GB 5599-85):
 
 * classic, one frequency: ``W = 0.896 (a^3 F(f) / f)^0.1`` with ``a`` the peak
   acceleration in cm/s^2, ``f`` in Hz and the piecewise weighting ``F(f)``
@@ -34,7 +34,7 @@ BAND_HZ = (0.5, 30.0)  # evaluation band of the Sperling index [Hz] (GB 5599-85)
 CLASSIC_COEFFICIENT = 0.896  # W = 0.896 (a^3 F/f)^0.1 with a in cm/s^2 (= 7.08 with a in g)
 SPECTRAL_EXPONENT = 0.15  # W = [...]^0.15 (spectral Wz form)
 PEAK_TO_VARIANCE = 2.0  # A^2 / (A^2/2): puts the spectral form on the classic peak scale
-LATERAL_FILTER_RATIO = 1.25  # B_y = 1.25 B_z (REFERENCE-DATA section 4)
+LATERAL_FILTER_RATIO = 1.25  # B_y = 1.25 B_z (docs/REFERENCE-DATA.md section 4)
 CM_PER_M = 100.0  # the index is defined with accelerations in cm/s^2
 
 
@@ -84,7 +84,7 @@ def sperling_filter_gain(frequency, direction: str = "vertical") -> np.ndarray:
     """Filter gain B(f) of the spectral Sperling form (dimensionless), any f >= 0 [Hz].
 
     B_z = 0.588 sqrt[(1.911 f^2 + (0.25 f^2)^2) / ((1 - 0.277 f^2)^2 + (1.563 f - 0.0368 f^3)^2)],
-    B_y = 1.25 B_z (REFERENCE-DATA section 4).
+    B_y = 1.25 B_z (docs/REFERENCE-DATA.md section 4).
     """
     direction = _direction(direction)
     f = finite_array("frequency", frequency)

@@ -13,6 +13,7 @@ import numpy as np
 
 from limenv.bridge.model import track_coupling
 from limenv.sim.config import LIM_TOL
+from limenv.sim.contacts import ContactModel
 from limenv.sim.kernel import KernelState, PassageModel, SharedModel, Workspace, make_workspace
 
 
@@ -125,8 +126,9 @@ def _irregular_coordinates(car, plate_follows_track: bool) -> np.ndarray:
     return flags
 
 
-def condense_car(car, nm: Newmark, speed: float) -> dict[str, np.ndarray]:
-    """Constant condensation matrices of one car at one speed."""
+def condense_car(car, nm: Newmark, speed: float, contact: ContactModel) -> dict:
+    """Constant condensation matrices of one car at one speed; under the key ``contact``
+    the ``Passage`` fields of its wheel-rail ``contact`` model."""
     Khat = car.K + nm.a0 * car.M + nm.a1 * car.C
     Khat_inv = np.linalg.inv(Khat)
     P_K = Khat_inv @ car.K_uw
@@ -139,8 +141,7 @@ def condense_car(car, nm: Newmark, speed: float) -> dict[str, np.ndarray]:
     QKB = (Q @ Khat_inv[:, dofs.ravel()]).T.reshape(dofs.shape[0], 3, Q.shape[0])
     KB = Khat_inv[:, dofs.ravel()].T.reshape(dofs.shape[0], 3, Khat.shape[0])
     return {
-        **_condense_contact(car, Khat_inv, Q),
-        **_condense_creep(car, Khat_inv, Q, speed),
+        "contact": contact.condense(car, Khat_inv, Q, speed),
         "QKB": QKB, "KB": KB,
         "Khat_inv": Khat_inv, "M": car.M, "C": car.C, "K_uw": car.K_uw, "C_uw": car.C_uw,
         "P_K": P_K.T, "P_C": P_C.T, "Q": Q, "C_wu": car.C_uw.T.copy(),
@@ -151,51 +152,6 @@ def condense_car(car, nm: Newmark, speed: float) -> dict[str, np.ndarray]:
         "f_static": car.f_static, "B_act": car.actuator_B,
         "P_static": np.asarray(car.static_wheel_loads, dtype=float).reshape(-1, 2),
     }
-
-
-def _wheelset_blocks(KB: np.ndarray, rows: np.ndarray) -> np.ndarray:
-    """(n_ws, 2, 2) compliances ``n_i Khat_inv n_j`` of each wheelset's own pair of rows."""
-    n_ws = rows.shape[0] // 2
-    return (KB @ rows.T).reshape(n_ws, 2, n_ws, 2)[np.arange(n_ws), :, np.arange(n_ws), :]
-
-
-def _condense_contact(car, Khat_inv: np.ndarray, Q: np.ndarray) -> dict[str, np.ndarray]:
-    """Constants of the elastic contacts (limenv.sim.stages.contact); empty on a rigid track."""
-    rows = np.asarray(car.contact_rows, dtype=float).reshape(-1, Khat_inv.shape[0])
-    KB = rows @ Khat_inv  # Khat is symmetric: the rows of Khat_inv n
-    S = _wheelset_blocks(KB, rows)
-    contact = car.contact
-    P0 = (np.zeros((0, 2)) if contact is None
-          else np.asarray(car.static_wheel_loads, dtype=float).reshape(-1, 2))
-    return {
-        "ct_rows": rows, "ct_KB": KB, "ct_QKB": KB @ Q.T, "ct_S": S, "ct_P0": P0,
-        "ct_kH": contact.tangent_stiffness(P0) if contact is not None else P0.copy(),
-        "ct_d0": contact.compression(P0) if contact is not None else P0.copy(),
-    }
-
-
-def _condense_creep(car, Khat_inv: np.ndarray, Q: np.ndarray,
-                    speed: float) -> dict[str, np.ndarray]:
-    """Constants of the creep contacts (limenv.sim.stages.creep); empty without them."""
-    nf = Khat_inv.shape[0]
-    rows = np.asarray(car.creep_rows, dtype=float).reshape(-1, nf)
-    if car.creep is not None and not np.isclose(car.creep_speed, speed, rtol=1e-12):
-        raise ValueError(f"the car's creep damping is for {car.creep_speed!r} m/s, the "
-                         f"passage runs at {speed!r} m/s: build the car for its speed")
-    KB = rows @ Khat_inv  # Khat is symmetric (the creep damping in it too)
-    n_ws = rows.shape[0] // 2
-    S = _wheelset_blocks(KB, rows)
-    D = np.asarray(car.creep_jacobian, dtype=float).reshape(-1, 2, 2)
-    width = max(1, int((rows != 0.0).sum(axis=1).max())) if len(rows) else 1
-    cols = np.zeros((rows.shape[0], width), dtype=np.int64)
-    vals = np.zeros((rows.shape[0], width))
-    for k, row in enumerate(rows):
-        nz = np.flatnonzero(row)
-        cols[k, :nz.size], vals[k, :nz.size] = nz, row[nz]
-    return {"cr_rows": rows, "cr_cols": cols, "cr_vals": vals, "cr_KB": KB, "cr_QKB": KB @ Q.T,
-            "cr_J": np.linalg.inv(np.eye(2) - D @ S) if n_ws else np.zeros((0, 2, 2)),
-            "cr_coef": np.asarray(car.creep_coefficients, dtype=float).reshape(-1, 2, 4),
-            "cr_damp": np.asarray(car.creep_damping, dtype=float).reshape(-1, 2)}
 
 
 def build_kernel_model(
@@ -210,13 +166,15 @@ def build_kernel_model(
     lim,
     dt: float,
     actuator_tau: float,
+    contact: ContactModel,
     lim_tol: float = LIM_TOL,
     lim_maxit: int = 20,
     plate_follows_track: bool = True,
-) -> tuple[SharedModel, PassageModel, np.ndarray]:
+) -> tuple[SharedModel, PassageModel, np.ndarray, tuple]:
     """Kernel arrays for a batch of simulations (one entry per simulation in ``cars``,
-    ``speeds``, ``x_front0``, ``irr_tables``). Returns what the passages share, what is
-    their own, and the indices of the bridge modes the solver keeps.
+    ``speeds``, ``x_front0``, ``irr_tables``) on the wheel-rail ``contact``. Returns what
+    the passages share, what is their own, the indices of the bridge modes the solver
+    keeps, and the contact's ``Shared`` and ``Passage`` tuples.
 
     ``plate_follows_track``: the reaction plate sits on the same sleepers as the rails, so
     it shares the track's vertical profile and cross-level; without it the plate moves with
@@ -227,8 +185,9 @@ def build_kernel_model(
     keep, comp_start = coupled_modes(bridge.track_table.coef)
     omega = np.asarray(bridge.omega)[keep]
     cdamp = np.asarray(bridge.modal_damping)[keep]
-    per = [condense_car(car, nm, v) for car, v in zip(cars, speeds, strict=True)]
-    stacked = {k: np.ascontiguousarray(np.stack([p[k] for p in per])) for k in per[0]}
+    per = [condense_car(car, nm, v, contact) for car, v in zip(cars, speeds, strict=True)]
+    stacked = {k: np.ascontiguousarray(np.stack([p[k] for p in per])) for k in per[0]
+               if k != "contact"}
     # the step loops only over the nonzeros of the (sparse) car matrices
     t_count, t_cols = sparsity([stacked["T0"], stacked["T1"]])
     t2_count, t2_cols = sparsity([stacked["T2"]])
@@ -281,9 +240,6 @@ def build_kernel_model(
         irr_dx=float(irr_dx),
         dt=float(dt), a0=nm.a0, a1=nm.a1, a2=nm.a2,
         lag_coef=1.0 if actuator_tau <= 0.0 else float(-np.expm1(-dt / actuator_tau)),
-        ct_G=float(car0.contact.G) if car0.contact is not None else 0.0,
-        ct_tol=float(car0.contact.tol) if car0.contact is not None else 0.0,
-        **_creep_shared(car0),
     )
     passages = PassageModel(
         speed=np.asarray(speeds, dtype=float),
@@ -292,20 +248,8 @@ def build_kernel_model(
         irr_x0=np.asarray(irr_x0, dtype=float),
         **stacked,
     )
-    return shared, passages, keep
-
-
-def _creep_shared(car) -> dict:
-    """The creep contact's geometry and data, shared by the batch (zeros without it)."""
-    creep = car.creep
-    if creep is None:
-        return {"cr_table": np.zeros((2, 4)), "cr_y0": 0.0, "cr_dy": 1.0, "cr_r0": 0.0,
-                "cr_b": 1.0, "cr_mu": 0.0, "cr_clear": 0.0, "cr_kf": 0.0}
-    geo = creep.geometry(car.contact.wheel_radius)
-    return {"cr_table": np.ascontiguousarray(geo.table, dtype=float), "cr_y0": geo.y0,
-            "cr_dy": geo.dy, "cr_r0": float(geo.wheel_radius), "cr_b": float(geo.half_spacing),
-            "cr_mu": float(creep.friction), "cr_clear": float(creep.flangeway_clearance),
-            "cr_kf": float(creep.flange_stiffness)}
+    contact_arrays = (contact.shared(car0), contact.stack([p["contact"] for p in per]))
+    return shared, passages, keep, contact_arrays
 
 
 def initial_state(shared: SharedModel, passages: PassageModel, n_cars: int) -> KernelState:
@@ -322,12 +266,10 @@ def initial_state(shared: SharedModel, passages: PassageModel, n_cars: int) -> K
         q=z((B, n)), qd=z((B, n)), qdd=z((B, n)),
         u=z((B, n_cars, nf)), ud=z((B, n_cars, nf)), udd=z((B, n_cars, nf)),
         t=z(B), f_act=z((B, n_cars, na)), lim_u=z((B, n_cars, n_motor, 3)), lim_w=lim_w,
-        status=z(B, dtype=np.int64), ct_f=z((B, n_cars, passages.ct_rows.shape[1])),
-        cr_f=z((B, n_cars, passages.cr_rows.shape[1])),
+        status=z(B, dtype=np.int64),
     )
 
 
 def workspace_for(shared: SharedModel, passages: PassageModel, n_cars: int) -> Workspace:
     return make_workspace(passages.speed.shape[0], shared.diag_a.shape[0], n_cars,
-                          passages.M.shape[1], shared.iface_comp.shape[0],
-                          passages.ct_rows.shape[1], passages.cr_rows.shape[1])
+                          passages.M.shape[1], shared.iface_comp.shape[0])

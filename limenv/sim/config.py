@@ -14,7 +14,7 @@ from limenv.track import MeasuredProfile
 from limenv.track.shortwave import CONTACT_PATCH_LENGTH, SHORT_WAVE_NAMES, get_short_wave
 from limenv.track.source import resolve_irregularity
 from limenv.vehicle import LOAD_CASES, VehicleConfig
-from limenv.vehicle.contact import HertzContact, check_contact
+from limenv.vehicle.contact import HertzContact
 from limenv.vehicle.guidance import CreepContact
 
 LIM_TOL = 1e-7  # default LIM fixed-point tolerance, relative to the design force (3 mN) [-]
@@ -80,6 +80,13 @@ def _flag(name: str, value) -> bool:
     return bool(value)
 
 
+def _check_contact(name: str, value) -> str:
+    """A contact model of ``limenv.sim.contacts``' registry."""
+    from limenv.sim.contacts import check_contact  # the contacts import the vehicle models
+
+    return check_contact(name, value)
+
+
 def _instance_of(cls: type) -> Callable[[str, object], object]:
     def check(name: str, value):
         if not isinstance(value, cls):
@@ -105,7 +112,7 @@ FIELD_CHECKS: dict[str, Callable[[str, object], object]] = {
     "actuator_tau": v.non_negative,
     "lim_tol": lambda name, value: v.in_range(name, value, 0.0, MAX_LIM_TOL, lo_open=True),
     "plate_follows_track": _flag,
-    "contact": lambda name, value: str(check_contact(name, value)),
+    "contact": lambda name, value: _check_contact(name, value),
     "hertz": _instance_of(HertzContact),
     "creep": _instance_of(CreepContact),
     "bridge": _instance_of(BridgeConfig),

@@ -6,10 +6,14 @@ conditions the signals first (filters in ``limenv.metrics.filters``, zero phase)
 ``offload_factor_filtered``       dP/P = (P_static - P) / P_static per wheel from wheel
                                   loads low-passed at 20 Hz (EN 14363 Q; GB 5599 / TB 10761
                                   wheel-load reduction rate), peak while on the bridge.
-``derailment_factor_filtered``    Y/Q with Y = H and Q = P low-passed at 20 Hz, H on the
-                                  flange-side wheel as in the raw index, then the sliding
-                                  mean over 2 m of track (EN 14363 (Y/Q)_2m), peak on the
-                                  bridge.
+``derailment_factor_filtered``    Y/Q per wheel (EN 14363 (Y/Q)_2m): each wheel's lateral
+                                  force Y (``wheel_lateral_force``) and load Q = P low-passed
+                                  at 20 Hz, |Y| / Q per wheel, the worse wheel of each
+                                  wheelset, then the sliding mean over 2 m of track, peak on
+                                  the bridge. The same definition as the raw ``qp_wheel``
+                                  series (``derailment_factor_wheel``): with ``creep`` each
+                                  wheel's own force, otherwise all of H on the flange-side
+                                  wheel, assigned before the filter.
 ``carbody_*_acceleration_cms2_filtered``  band-pass 0.4-10 Hz (EN 14363 ride quantities),
                                   peak of |a| on the bridge.
 ``deck_*_acceleration_cms2_filtered``     low-pass at max(30 Hz, 1.5 f1, f3) (EN 1990
@@ -25,7 +29,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from limenv.metrics import derailment_factor
+from limenv.metrics import wheel_derailment_factor
 from limenv.metrics.filters import (
     CARBODY_BAND_HZ,
     QP_WINDOW_M,
@@ -69,7 +73,7 @@ def filtered_indices(results) -> dict[str, float]:
     n = on.size
     cut = dict(results.passage.deck_cutoffs_hz)
     out: dict[str, float] = {f"deck_{d}_acceleration_cutoff_hz": cut[d] for d in cut}
-    inputs = ("deck_acc", "carbody_acc", "dpp", "wheel_load", "lateral_force")
+    inputs = ("deck_acc", "carbody_acc", "dpp", "wheel_load", "wheel_lateral_force")
     if not all(np.all(np.isfinite(s[name])) for name in inputs):  # a passage that broke down
         return {**out, **{k: float("nan") for k in FILTERED_KEYS}}
 
@@ -87,8 +91,8 @@ def filtered_indices(results) -> dict[str, float]:
         _back(lowpass(_along_time(s["dpp"]), dt, WHEEL_FORCE_CUTOFF_HZ))[on])
 
     loads = _back(lowpass(_along_time(s["wheel_load"]), dt, WHEEL_FORCE_CUTOFF_HZ))
-    lateral = _back(lowpass(_along_time(s["lateral_force"]), dt, WHEEL_FORCE_CUTOFF_HZ))
-    qp = derailment_factor(lateral, loads[..., 0], loads[..., 1], split="flange")
+    lateral = _back(lowpass(_along_time(s["wheel_lateral_force"]), dt, WHEEL_FORCE_CUTOFF_HZ))
+    qp = wheel_derailment_factor(lateral, loads).max(axis=-1)
     out["derailment_factor_filtered"] = _sliding_peak(qp, on, window=min(
         n, track_window_samples(QP_WINDOW_M, results.scenario.speed, dt)))
     return out

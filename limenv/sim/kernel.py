@@ -46,20 +46,21 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit, prange
 
+from limenv.numba_compat import borrow, borrowed, row_view
+from limenv.sim.contacts.registry import CONTACTS  # noqa: F401  (registers the contacts' roles)
+from limenv.sim.contacts.roles import (
+    contact_apply,
+    contact_input,
+    contact_outputs,
+    contact_update,
+)
 from limenv.sim.stages import (
     actuator_lag,
-    apply_contact_forces,
-    apply_creep_forces,
     apply_lim_forces,
     assemble_modal,
     car_outputs,
     car_response,
     car_rhs,
-    contact_forces,
-    contact_input,
-    contact_wheel_outputs,
-    creep_forces,
-    creep_wheel_outputs,
     deck_outputs,
     interface_forces,
     lim_forces,
@@ -68,9 +69,7 @@ from limenv.sim.stages import (
     newmark_history,
     newmark_update,
     track_input,
-    wheel_outputs,
 )
-from limenv.sim.stages._borrow import borrow
 
 # Status codes written to ``state.status``.
 STATUS_OK = 0
@@ -140,18 +139,6 @@ class SharedModel(NamedTuple):
     a1: float
     a2: float
     lag_coef: float  # actuator first-order lag per step: 1 - exp(-dt/tau)
-    # elastic wheel-rail contact (limenv.sim.stages.contact)
-    ct_G: float  # Hertz constant [m/N^(2/3)]
-    ct_tol: float  # contact force tolerance relative to the static wheel load
-    # creep contact (limenv.sim.stages.creep); placeholders without it
-    cr_table: np.ndarray  # (n_tab, 4) contact functions r_L - r_R, delta_L, delta_R, roll
-    cr_y0: float  # first lateral displacement of the table [m]
-    cr_dy: float  # its spacing [m]
-    cr_r0: float  # nominal rolling radius [m]
-    cr_b: float  # half the distance of the contact points [m]
-    cr_mu: float  # friction coefficient
-    cr_clear: float  # flangeway clearance [m]
-    cr_kf: float  # flange contact stiffness [N/m]
 
 
 class PassageModel(NamedTuple):
@@ -185,23 +172,6 @@ class PassageModel(NamedTuple):
     f_static: np.ndarray  # (B, ni) static force of a car on the track [N]
     B_act: np.ndarray  # (B, nf, na) actuator generalized-force map
     P_static: np.ndarray  # (B, nws, 2) static wheel loads incl. LIM [N]
-    # elastic wheel-rail contact; nc = 0 on the rigid track
-    ct_rows: np.ndarray  # (B, nc, nf) wheel minus rail displacement of each contact
-    ct_KB: np.ndarray  # (B, nc, nf) Khat_inv n
-    ct_QKB: np.ndarray  # (B, nc, ni) Q Khat_inv n
-    ct_S: np.ndarray  # (B, nc/2, 2, 2) compliance n_i Khat_inv n_j of a wheelset's contacts
-    ct_P0: np.ndarray  # (B, nc/2, 2) static wheel loads [N]
-    ct_kH: np.ndarray  # (B, nc/2, 2) Hertz tangent at the static load in the matrices [N/m]
-    ct_d0: np.ndarray  # (B, nc/2, 2) static compression G P0^(2/3) [m]
-    # creep contact; ncr = 0 without it
-    cr_rows: np.ndarray  # (B, ncr, nf) lateral (at the contacts) and yaw rows per wheelset
-    cr_cols: np.ndarray  # (B, ncr, k) int64 the rows' nonzero columns (padded with zeros)
-    cr_vals: np.ndarray  # (B, ncr, k) their values
-    cr_KB: np.ndarray  # (B, ncr, nf) Khat_inv n
-    cr_QKB: np.ndarray  # (B, ncr, ni) Q Khat_inv n
-    cr_coef: np.ndarray  # (B, ncr/2, 2, 4) Kalker's f11, f22, f23, f33 at the static loads
-    cr_damp: np.ndarray  # (B, ncr/2, 2) linear creep damping in the matrices (lateral, yaw)
-    cr_J: np.ndarray  # (B, ncr/2, 2, 2) (I - D S)^-1 of the quasi-Newton update per wheelset
 
 
 class KernelState(NamedTuple):
@@ -218,8 +188,6 @@ class KernelState(NamedTuple):
     lim_u: np.ndarray  # (B, n_cars, nm, 3) LIM force on bogie: dF_z (beyond static), M_roll, M_pitch
     lim_w: np.ndarray  # (B, n_cars, nm, 2) LIM force on plate: F_z (total), M_roll
     status: np.ndarray  # (B,) int64
-    ct_f: np.ndarray  # (B, n_cars, nc) contact force beyond the linear tangent [N]
-    cr_f: np.ndarray  # (B, n_cars, ncr) creep force beyond the linear damping [N, N m]
 
 
 class Workspace(NamedTuple):
@@ -247,14 +215,9 @@ class Workspace(NamedTuple):
     w1: np.ndarray  # (B, n_cars, ni)
     gq: np.ndarray  # (B, n_cars, ni, 3) G q, G' q, G'' q
     fk: np.ndarray  # (B, n_cars, ni) interface forces of the accepted step
-    ct_r: np.ndarray  # (B, n_cars, nc) rail irregularity under each wheel [m]
-    ct_P: np.ndarray  # (B, n_cars, nc) Hertz force of each wheel [N]
-    cr_Q: np.ndarray  # (B, n_cars, ncr) lateral rail force on each wheel (creep contact) [N]
-    cr_c: np.ndarray  # (B, 2, 4) Kalker's coefficients of a wheelset's wheels at their loads
 
 
-def make_workspace(B: int, n: int, n_cars: int, nf: int, ni: int, nc: int = 0,
-                   ncr: int = 0) -> Workspace:
+def make_workspace(B: int, n: int, n_cars: int, nf: int, ni: int) -> Workspace:
     z = np.zeros
     return Workspace(
         hv=z((B, n)), ha=z((B, n)), rhs0=z((B, n)),
@@ -265,8 +228,6 @@ def make_workspace(B: int, n: int, n_cars: int, nf: int, ni: int, nc: int = 0,
         fc0=z((B, n_cars, ni)), A=z((B, n, n)),
         qs=z((B, n)), H4=z((B, 4, n)), q1=z((B, n)), u1=z((B, n_cars, nf)), w1=z((B, n_cars, ni)),
         gq=z((B, n_cars, ni, 3)), fk=z((B, n_cars, ni)),
-        ct_r=z((B, n_cars, nc)), ct_P=z((B, n_cars, nc)),
-        cr_Q=z((B, n_cars, ncr)), cr_c=z((B, 2, 4)),
     )
 
 
@@ -291,254 +252,146 @@ class Layout(NamedTuple):
     act_force: int  # n_cars*na
     lim_iters: int  # 1
     contact_loss: int  # n_cars*nws*2 on elastic contacts (1: the wheel is off its rail), else 0
+    wheel_lateral_force: int  # n_cars*nws*2 lateral force of each wheel on its rail
+    qp_wheel: int  # n_cars*nws per-wheel Q/P, the larger of the wheelset's two wheels
     width: int
 
 
 class SolverArgs(NamedTuple):
     """The solver's arrays of a batch, the leading arguments of the compiled entry points
     (``step_batch(*solver, ...)``): what the passages share, what is their own, their state,
-    the scratch and the output columns."""
+    the scratch and the output columns, then the wheel-rail contact's four tuples
+    (``limenv.sim.contacts.roles``: its model's ``Shared``, ``Passage``, ``State`` and
+    ``Scratch``). The contact's tuples are arguments of their own, not fields of the others:
+    numba's parallel loops take only flat tuples."""
 
     shared: SharedModel
     passages: PassageModel
     state: KernelState
     ws: Workspace
     layout: Layout
+    contact_shared: tuple
+    contact_passages: tuple
+    contact_state: tuple
+    contact_scratch: tuple
 
 
 # ----------------------------------------------------------------------------------
 # the step
 #
-# The stages take arrays and scalars only, inlined into the driver. numba counts a reference
-# to an array at every inlined call that takes it (a tuple: to each array it holds), which
-# in the step's loops costs more than the arithmetic of a small train; the driver hands the
-# stages borrowed views (``limenv.sim.stages._borrow``), which numba does not count.
+# The stages are inlined into the driver. numba counts a reference to an array at every
+# inlined call that takes it (a tuple: to each array it holds), which in the step's loops
+# costs more than the arithmetic of a small train; the driver hands the stages borrowed
+# views (``limenv.numba_compat.borrow``), which numba does not count.
 
 
 @njit(cache=True, nogil=True)
-def advance_passage(m, p, st, ws, b, currents, act_cmd, n_sub, out, lay):
+def advance_passage(m, p, st, ws, contact, b, currents, act_cmd, n_sub, out, lay):
     """Advance passage ``b`` by up to ``n_sub`` physics steps, writing the outputs of step k
     into ``out[k]``; returns the steps taken (fewer when the status turns non-OK).
 
-    ``m`` is the batch's ``SharedModel``, ``p`` its ``PassageModel``. One step is the
+    ``m`` is the batch's ``SharedModel``, ``p`` its ``PassageModel``, ``st`` its
+    ``KernelState``, ``ws`` its ``Workspace``, ``contact`` the contact's four tuples
+    (``SolverArgs.contact_shared`` ... ``contact_scratch``). One step is the
     pipeline of ``limenv.sim.stages``: the Newmark history, the actuator lag, the track
     kinematics, the cars' right-hand sides, the modal assembly, the fixed point on the
-    nonlinear interface forces (the LIM forces and, on elastic contacts, the wheel-rail
-    forces), the Newmark update and the outputs. The stages take borrowed views
-    (``limenv.sim.stages._borrow``) of the arguments, so the step counts no references.
+    nonlinear interface forces (the LIM forces and the wheel-rail contact's, through its
+    roles, ``limenv.sim.contacts.roles``), the Newmark update and the outputs. The stages
+    take borrowed views (``limenv.numba_compat``) of the arguments, so the step counts no
+    references: ``m`` and the contact's shared tuple borrowed, and the passage's rows of
+    ``p``, ``st``, ``ws`` and of the contact's other tuples.
     """
-    v = p.speed[b]
+    m = borrowed(m)
+    P = row_view(p, b)  # the passage's car (condensed for it) and track
+    S = row_view(st, b)  # its state
+    W = row_view(ws, b)  # its scratch
+    t_all = borrow(st.t)
+    status_all = borrow(st.status)
+    currents = borrow(currents)
+    act_cmd = borrow(act_cmd)
+    out = borrow(out)
+    v = P.speed
     a0 = m.a0
     a1 = m.a1
     a2 = m.a2
     nm = m.motor_dofs.shape[0]
     tol = m.lim_tol * m.lim_f0
-    t_all = borrow(st.t)
-    status_all = borrow(st.status)
-    x_front0 = p.x_front0[b]
-    irr_x0 = p.irr_x0[b]
-    currents = borrow(currents)
-    act_cmd = borrow(act_cmd)
-    out = borrow(out)
-    # this passage's state
-    q = borrow(st.q[b])
-    qd = borrow(st.qd[b])
-    qdd = borrow(st.qdd[b])
-    u = borrow(st.u[b])
-    ud = borrow(st.ud[b])
-    udd = borrow(st.udd[b])
-    f_act = borrow(st.f_act[b])
-    lim_u = borrow(st.lim_u[b])
-    lim_w = borrow(st.lim_w[b])
-    ct_f = borrow(st.ct_f[b])
-    cr_f = borrow(st.cr_f[b])
-    # its scratch
-    hv = borrow(ws.hv[b])
-    ha = borrow(ws.ha[b])
-    rhs0 = borrow(ws.rhs0[b])
-    rslope = borrow(ws.rslope[b])
-    G = borrow(ws.G[b])
-    onb = borrow(ws.onb[b])
-    wc = borrow(ws.wc[b])
-    fc = borrow(ws.fc[b])
-    ubar = borrow(ws.ubar[b])
-    ubar0 = borrow(ws.ubar0[b])
-    fc0 = borrow(ws.fc0[b])
-    A = borrow(ws.A[b])
-    q1 = borrow(ws.q1[b])
-    u1 = borrow(ws.u1[b])
-    w1 = borrow(ws.w1[b])
-    gq = borrow(ws.gq[b])
-    hu_v = borrow(ws.hu_v[b])
-    hu_a = borrow(ws.hu_a[b])
-    base_u = borrow(ws.base_u[b])
-    H4 = borrow(ws.H4[b])
-    qs = borrow(ws.qs[b])
-    fk = borrow(ws.fk[b])
-    ct_r = borrow(ws.ct_r[b])
-    ct_P = borrow(ws.ct_P[b])
-    cr_Q = borrow(ws.cr_Q[b])
-    cr_c = borrow(ws.cr_c[b])
-    # its car (condensed for the passage) and track
-    irr = borrow(p.irr[b])
-    Khat_inv = borrow(p.Khat_inv[b])
-    M = borrow(p.M[b])
-    C = borrow(p.C[b])
-    K_uw = borrow(p.K_uw[b])
-    C_uw = borrow(p.C_uw[b])
-    P_K = borrow(p.P_K[b])
-    P_C = borrow(p.P_C[b])
-    Q = borrow(p.Q[b])
-    QKB = borrow(p.QKB[b])
-    KB = borrow(p.KB[b])
-    C_wu = borrow(p.C_wu[b])
-    K_ww = borrow(p.K_ww[b])
-    C_ww = borrow(p.C_ww[b])
-    M_ww = borrow(p.M_ww[b])
-    T0 = borrow(p.T0[b])
-    T1 = borrow(p.T1[b])
-    T2 = borrow(p.T2[b])
-    f_static = borrow(p.f_static[b])
-    B_act = borrow(p.B_act[b])
-    P_static = borrow(p.P_static[b])
-    ct_rows = borrow(p.ct_rows[b])
-    ct_KB = borrow(p.ct_KB[b])
-    ct_QKB = borrow(p.ct_QKB[b])
-    ct_S = borrow(p.ct_S[b])
-    ct_P0 = borrow(p.ct_P0[b])
-    ct_kH = borrow(p.ct_kH[b])
-    ct_d0 = borrow(p.ct_d0[b])
-    nc = ct_rows.shape[0]
-    cr_rows = borrow(p.cr_rows[b])
-    cr_cols = borrow(p.cr_cols[b])
-    cr_vals = borrow(p.cr_vals[b])
-    cr_KB = borrow(p.cr_KB[b])
-    cr_QKB = borrow(p.cr_QKB[b])
-    cr_coef = borrow(p.cr_coef[b])
-    cr_damp = borrow(p.cr_damp[b])
-    cr_J = borrow(p.cr_J[b])
-    ncr = cr_rows.shape[0]
-    cr_table = borrow(m.cr_table)
-    # the shared bridge and layout
-    diag_a = borrow(m.diag_a)
-    cdamp = borrow(m.cdamp)
-    omega2 = borrow(m.omega2)
-    shape = borrow(m.shape)
-    midspan = borrow(m.midspan)
-    comp_start = borrow(m.comp_start)
-    iface_comp = borrow(m.iface_comp)
-    iface_off = borrow(m.iface_off)
-    iface_irr = borrow(m.iface_irr)
-    t_count = borrow(m.t_count)
-    t_cols = borrow(m.t_cols)
-    t2_count = borrow(m.t2_count)
-    t2_cols = borrow(m.t2_cols)
-    grp = borrow(m.grp)
-    grp_cols = borrow(m.grp_cols)
-    grp_count = borrow(m.grp_count)
-    grp_cols2 = borrow(m.grp_cols2)
-    grp_count2 = borrow(m.grp_count2)
-    grp_h0 = borrow(m.grp_h0)
-    car_off = borrow(m.car_off)
-    motor_dofs = borrow(m.motor_dofs)
-    motor_iface = borrow(m.motor_iface)
-    ws_iface = borrow(m.ws_iface)
-    obs_rows = borrow(m.obs_rows)
-    lim_params = borrow(m.lim_params)
-    patterns = (borrow(m.uu_count), borrow(m.uu_cols), borrow(m.uw_count), borrow(m.uw_cols),
-                borrow(m.wu_count), borrow(m.wu_cols), borrow(m.ww_count), borrow(m.ww_cols))
+    cs = borrowed(contact[0])
+    cp = row_view(contact[1], b)
+    cst = row_view(contact[2], b)
+    cw = row_view(contact[3], b)
+    patterns = (m.uu_count, m.uu_cols, m.uw_count, m.uw_cols, m.wu_count, m.wu_cols,
+                m.ww_count, m.ww_cols)
+    kin = (W.u1, S.u, S.ud, W.w1, W.gq, W.wc, W.onb, W.rslope, v, a1, m.ws_iface)
 
     for step in range(n_sub):
         row = out[step]
         t1 = t_all[b] + m.dt
-        xf = x_front0 + v * t1
+        xf = P.x_front0 + v * t1
 
-        newmark_history(q, qd, qdd, cdamp, a0, a1, a2, hv, ha, rhs0)
-        actuator_lag(act_cmd, m.lag_coef, f_act)
-        n_on = track_input(xf, v, car_off, iface_off, iface_comp, iface_irr,
-                           comp_start, shape, m.elem_len, m.bridge_len, irr, irr_x0,
-                           m.irr_dx, hv, ha, G, onb, rslope, wc)
-        car_rhs(u, ud, udd, f_act, wc, a0, a1, a2, M, C, K_uw, C_uw, B_act, Khat_inv, Q,
-                C_wu, K_ww, C_ww, M_ww, f_static, patterns, hu_v, hu_a, base_u, ubar0, fc0)
-        if nc > 0:
-            contact_input(xf, v, car_off, iface_off, ws_iface, m.half_spacing, irr,
-                          irr_x0, m.irr_dx, ct_r)
+        newmark_history(S.q, S.qd, S.qdd, m.cdamp, a0, a1, a2, W.hv, W.ha, W.rhs0)
+        actuator_lag(act_cmd, m.lag_coef, S.f_act)
+        n_on = track_input(xf, v, m.car_off, m.iface_off, m.iface_comp, m.iface_irr,
+                           m.comp_start, m.shape, m.elem_len, m.bridge_len, P.irr, P.irr_x0,
+                           m.irr_dx, W.hv, W.ha, W.G, W.onb, W.rslope, W.wc)
+        car_rhs(S.u, S.ud, S.udd, S.f_act, W.wc, a0, a1, a2, P, patterns, W.hu_v, W.hu_a,
+                W.base_u, W.ubar0, W.fc0)
+        contact_input(cs, cp, cst, cw, xf, v, m.car_off, m.iface_off, m.ws_iface,
+                      m.half_spacing, P.irr, P.irr_x0, m.irr_dx)
         coupled = n_on > 0
         if coupled:
-            assemble_modal(diag_a, T0, T1, T2, G, onb, comp_start, iface_comp, grp,
-                           grp_cols, grp_count, grp_cols2, grp_count2, grp_h0,
-                           H4, A)
+            assemble_modal(m.diag_a, P.T0, P.T1, P.T2, W.G, W.onb, m.comp_start, m.iface_comp,
+                           m.grp, m.grp_cols, m.grp_count, m.grp_cols2, m.grp_count2,
+                           m.grp_h0, W.H4, W.A)
 
-        # fixed point on the LIM (and contact) forces: the matrix is fixed, the right-hand
+        # fixed point on the LIM and contact forces: the matrix is fixed, the right-hand
         # side changes
         iters = 0
         converged = False
         contact_ok = True
-        creep_ok = True
         while True:
             iters += 1
-            apply_lim_forces(ubar0, fc0, lim_u, lim_w, m.lim_f0, KB, QKB, motor_iface,
-                             ubar, fc)
-            if nc > 0:
-                apply_contact_forces(ct_f, ct_KB, ct_QKB, ubar, fc)
-            if ncr > 0:
-                apply_creep_forces(cr_f, cr_KB, cr_QKB, ws_iface, ubar, fc)
-            modal_load(rhs0, fc, G, onb, comp_start, iface_comp, q1)
-            modal_solve(A, diag_a, coupled, q1)
-            car_response(q1, v, a1, ubar, wc, G, onb, comp_start, iface_comp, P_K, P_C,
-                         u1, gq, w1)
-            change, collide = lim_forces(u1, w1, gq, rslope, currents, motor_dofs,
-                                         motor_iface, lim_params, m.lim_f0, m.lim_z0,
+            apply_lim_forces(W.ubar0, W.fc0, S.lim_u, S.lim_w, m.lim_f0, P.KB, P.QKB,
+                             m.motor_iface, W.ubar, W.fc)
+            contact_apply(cs, cp, cst, cw, m.ws_iface, W.ubar, W.fc)
+            modal_load(W.rhs0, W.fc, W.G, W.onb, m.comp_start, m.iface_comp, W.q1)
+            modal_solve(W.A, m.diag_a, coupled, W.q1)
+            car_response(W.q1, v, a1, W.ubar, W.wc, W.G, W.onb, m.comp_start, m.iface_comp,
+                         P.P_K, P.P_C, W.u1, W.gq, W.w1)
+            change, collide = lim_forces(W.u1, W.w1, W.gq, W.rslope, currents, m.motor_dofs,
+                                         m.motor_iface, m.lim_params, m.lim_f0, m.lim_z0,
                                          m.lim_half_len, m.lim_half_wid, m.min_clearance,
-                                         lim_u, lim_w, row, lay.gap, lay.gap_min,
+                                         S.lim_u, S.lim_w, row, lay.gap, lay.gap_min,
                                          lay.lim_force)
-            if nc > 0:
-                contact_ok = contact_forces(u1, ct_rows, ct_r, ct_S, ct_P0, ct_kH, ct_d0,
-                                            m.ct_G, ct_f, ct_P) <= m.ct_tol
-            if ncr > 0:
-                creep_change = creep_forces(u1, u, ud, w1, gq, wc, onb, rslope, v, a1, ws_iface,
-                                            cr_cols, cr_vals, cr_coef, cr_damp, cr_J, ct_P0, ct_P,
-                                            m.cr_r0,
-                                            m.cr_b, m.cr_mu, m.cr_clear, m.cr_kf, m.cr_y0,
-                                            m.cr_dy, cr_table, cr_c, cr_f, cr_Q)
-                creep_ok = creep_change <= m.ct_tol
+            contact_ok = contact_update(cs, cp, cst, cw, kin)
             # the LIM forces stored now belong to (u1, w1); the accepted step used the
             # previous iterate, within the tolerance
-            if (nm == 0 or change <= tol) and contact_ok and creep_ok:
+            if (nm == 0 or change <= tol) and contact_ok:
                 converged = True
                 break
             if iters >= m.lim_maxit:
                 break
 
-        finite = newmark_update(q1, u1, a0, a1, a2, q, qd, qdd, u, ud, udd)
+        finite = newmark_update(W.q1, W.u1, a0, a1, a2, S.q, S.qd, S.qdd, S.u, S.ud, S.udd)
         t_all[b] = t1
 
         row[lay.t] = t1
         row[lay.x_front] = xf
-        deck_outputs(q, qdd, f_static, G, onb, comp_start, iface_comp, midspan, omega2,
-                     qs, row, lay.deck_disp, lay.deck_acc, lay.deck_static)
-        car_outputs(u, udd, f_act, obs_rows, B_act, row, lay.obs_acc, lay.stroke,
+        deck_outputs(S.q, S.qdd, P.f_static, W.G, W.onb, m.comp_start, m.iface_comp,
+                     m.midspan, m.omega2, W.qs, row, lay.deck_disp, lay.deck_acc,
+                     lay.deck_static)
+        car_outputs(S.u, S.udd, S.f_act, m.obs_rows, P.B_act, row, lay.obs_acc, lay.stroke,
                     lay.act_force)
-        interface_forces(q1, fc, G, onb, comp_start, iface_comp, T0, T1, T2, t_count,
-                         t_cols, t2_count, t2_cols, gq, fk)
-        if nc > 0:
-            contact_wheel_outputs(fk, ct_P, ws_iface, P_static, row, lay.wheel_load,
-                                  lay.lateral_force, lay.qp_flange, lay.qp_prop, lay.dpp,
-                                  lay.contact_loss)
-            if ncr > 0:
-                creep_wheel_outputs(cr_Q, ct_P, row, lay.qp_flange)
-        else:
-            wheel_outputs(fk, ws_iface, m.half_spacing, P_static, row,
-                          lay.wheel_load, lay.lateral_force, lay.qp_flange, lay.qp_prop,
-                          lay.dpp)
+        interface_forces(W.q1, W.fc, W.G, W.onb, m.comp_start, m.iface_comp, P.T0, P.T1, P.T2,
+                         m.t_count, m.t_cols, m.t2_count, m.t2_cols, W.gq, W.fk)
+        contact_outputs(cs, cp, cst, cw, W.fk, m.ws_iface, m.half_spacing, P.P_static, row, lay)
         row[lay.lim_iters] = iters
 
         status = STATUS_OK if finite else STATUS_NONFINITE
         if collide:
             status = STATUS_COLLISION
         if not converged and status == STATUS_OK:
-            status = (STATUS_LIM_NOT_CONVERGED if contact_ok and creep_ok
-                      else STATUS_CONTACT_NOT_CONVERGED)
+            status = STATUS_LIM_NOT_CONVERGED if contact_ok else STATUS_CONTACT_NOT_CONVERGED
         status_all[b] = status
         if status != STATUS_OK:
             return step + 1
@@ -546,27 +399,29 @@ def advance_passage(m, p, st, ws, b, currents, act_cmd, n_sub, out, lay):
 
 
 @njit(cache=True, nogil=True)
-def step_batch(m, p, st, ws, lay, currents, act_cmd, n_steps, out, done):
+def step_batch(m, p, st, ws, lay, cs, cp, cst, cw, currents, act_cmd, n_steps, out, done):
     """Advance every passage ``b`` of the batch by ``n_steps[b]`` physics steps, serially
     (without holding the GIL, so that other Python threads, e.g. a recorder's sender, run
     meanwhile); a passage with ``n_steps[b] = 0`` stays where it is.
 
-    m, p, st, ws, lay: the batch's ``SolverArgs`` (shared model, passage model, state,
-    workspace, output columns); currents: (B, n_cars*nm) current factors I/I0; act_cmd:
-    (B, n_cars*na) actuator force commands [N]; n_steps: (B,) int64, at most out.shape[1];
-    out: (B, R, width) per-step outputs (the rows past a passage's steps untouched); done:
-    (B,) steps actually taken (fewer when a passage stopped with a non-OK status).
+    m, p, st, ws, lay, cs, cp, cst, cw: the batch's ``SolverArgs`` (shared model, passage
+    model, state, workspace, output columns, the contact's tuples); currents: (B,
+    n_cars*nm) current factors I/I0; act_cmd: (B, n_cars*na) actuator force commands [N];
+    n_steps: (B,) int64, at most out.shape[1]; out: (B, R, width) per-step outputs (the rows
+    past a passage's steps untouched); done: (B,) steps actually taken (fewer when a passage
+    stopped with a non-OK status).
     """
     for b in range(st.q.shape[0]):
-        done[b] = advance_passage(m, p, st, ws, b, currents[b], act_cmd[b], n_steps[b], out[b],
-                                  lay)
+        done[b] = advance_passage(m, p, st, ws, (cs, cp, cst, cw), b, currents[b], act_cmd[b],
+                                  n_steps[b], out[b], lay)
 
 
 # numba's parallel loops take tuples only as the function's own arguments, so the entry
 # points take the fields of ``SolverArgs`` one by one.
 @njit(cache=True, parallel=True, nogil=True)
-def step_batch_parallel(m, p, st, ws, lay, currents, act_cmd, n_steps, out, done):
+def step_batch_parallel(m, p, st, ws, lay, cs, cp, cst, cw, currents, act_cmd, n_steps, out,
+                        done):
     """``step_batch`` with the passages spread over the CPU cores."""
     for b in prange(st.q.shape[0]):
-        done[b] = advance_passage(m, p, st, ws, b, currents[b], act_cmd[b], n_steps[b], out[b],
-                                  lay)
+        done[b] = advance_passage(m, p, st, ws, (cs, cp, cst, cw), b, currents[b], act_cmd[b],
+                                  n_steps[b], out[b], lay)

@@ -75,8 +75,14 @@ OUTPUT_SERIES: tuple[OutputSeries, ...] = (
                  "to the left", ("car", "actuator")),
     OutputSeries("lim_iters", "-", "LIM fixed-point iterations in the step"),
     OutputSeries("contact_loss", "-", "1 where the wheel has lost contact with its rail "
-                 "(contact='hertz' only; its P is then 0 and dP/P 1)",
+                 "(contacts with wheel forces of their own: 'hertz', 'creep'; its P is then 0 "
+                 "and dP/P 1; 'linear': its spring is in tension)",
                  ("car", "contact_wheelset", "side")),
+    OutputSeries("wheel_lateral_force", "N", "lateral force Q of the wheel on its rail, + to "
+                 "the left ('creep': each wheel's own contact force; otherwise all of H on "
+                 "the flange-side wheel)", ("car", "wheelset", "side")),
+    OutputSeries("qp_wheel", "-", "derailment factor Q/P per wheel, |Q| / P of the wheelset's "
+                 "worse wheel (EN 14363 Y/Q; the reward's Q/P)", ("car", "wheelset")),
 )
 
 SERIES = {s.name: s for s in OUTPUT_SERIES}
@@ -184,15 +190,16 @@ class OutputSchema:
         return cls(tuple((k, int(n)) for k, n in sizes.items()), tuple(actuator_names))
 
     @classmethod
-    def of_model(cls, shared, passages, n_cars: int,
-                 actuator_names: tuple[str, ...] = ()) -> OutputSchema:
+    def of_model(cls, shared, passages, n_cars: int, actuator_names: tuple[str, ...] = (),
+                 contact_wheelsets: int = 0) -> OutputSchema:
         """The schema of a kernel model (``limenv.sim.assembly.build_kernel_model``: its
-        ``SharedModel`` and ``PassageModel``)."""
+        ``SharedModel`` and ``PassageModel``) with ``contact_wheelsets`` wheelsets per car on
+        contacts of their own (``ContactModel.wheel_contacts``)."""
         return cls.build(n_cars=n_cars, n_motors=shared.motor_dofs.shape[0],
                          n_spans=shared.midspan.shape[0], n_points=shared.obs_rows.shape[0],
                          n_wheelsets=shared.ws_iface.shape[0],
                          n_actuators=passages.B_act.shape[2], actuator_names=actuator_names,
-                         n_contact_wheelsets=passages.ct_P0.shape[1])
+                         n_contact_wheelsets=contact_wheelsets)
 
     @cached_property
     def signals(self) -> dict[str, Signal]:

@@ -180,6 +180,7 @@ class Results:
             "lateral_wheelset_force_kN": 1e-3 * h_max,
             "prudhomme_limit_kN": 1e-3 * float(metrics.prudhomme_limit(axle)),
             "derailment_factor_proportional": peak(s["qp_prop"][on]),
+            "derailment_factor_wheel": peak(s["qp_wheel"][on]),
             "gap_min_mm": 1e3 * float(gap.min()),
             "gap_max_mm": 1e3 * float(s["gap"].max()),
             # contact='hertz': steps with a wheel off its rail (the passage goes on, P = 0)

@@ -24,13 +24,11 @@ from limenv.sim.assembly import (
     workspace_for,
 )
 from limenv.sim.config import Scenario
+from limenv.sim.contacts import contact_model
 from limenv.sim.indices import deck_cutoffs_hz
 from limenv.sim.outputs import OutputSchema
 from limenv.sim.results import PassageConstants, Results, StepView
 from limenv.track import make_irregularity
-from limenv.vehicle import build_car
-from limenv.vehicle.creep_car import build_creep_car
-from limenv.vehicle.hertz_car import build_hertz_car
 
 STATUS_TEXT = {
     kernel.STATUS_OK: "ok",
@@ -72,12 +70,9 @@ def _bridge(cfg):
 
 
 @lru_cache(maxsize=32)
-def _car(cfg, load, contact="rigid", hertz=None, creep=None, speed=None, dt=None):
-    if contact == "creep":
-        return build_creep_car(cfg, load, hertz, creep, speed, dt)
-    if contact == "hertz":
-        return build_hertz_car(cfg, load, hertz)
-    return build_car(cfg, load)
+def _car(contact: str, args: tuple):
+    """The car on the ``contact`` model, built from its ``car_args`` (cached on them)."""
+    return contact_model(contact).build_car(*args)
 
 
 def _axle_span(n_cars: int, car_length: float, iface_offset: np.ndarray) -> float:
@@ -89,16 +84,15 @@ def passage_distance(s: Scenario) -> float:
     """Distance the front axle travels in a passage of ``s`` [m] (run-in, bridge, the
     train's axle span, run-out; ``BatchSimulator.n_steps``'s), without building the
     passage's cars."""
-    car = _car(s.vehicle, s.load)  # the interface offsets of every contact mode's car
+    car = _car("rigid", (s.vehicle, s.load))  # the interface offsets of every contact's car
     span = _axle_span(s.n_cars, s.vehicle.length, car.iface_offset)
     return s.run_in + _bridge(s.bridge).length + span + s.run_out
 
 
 def _car_of(s: Scenario):
-    """The car of a scenario (on creep contacts built for its speed and time step)."""
-    if s.contact == "creep":
-        return _car(s.vehicle, s.load, s.contact, s.hertz, s.creep, s.speed, s.dt)
-    return _car(s.vehicle, s.load, s.contact, s.hertz)
+    """The car of a scenario on its contact (on creep contacts built for its speed and time
+    step)."""
+    return _car(s.contact, contact_model(s.contact).car_args(s))
 
 
 @lru_cache(maxsize=8)
@@ -140,6 +134,7 @@ class BatchSimulator:
         self.scenarios = scenarios
         self.parallel = bool(parallel)
         self.bridge = _bridge(base.bridge)
+        self.contact = contact_model(base.contact)
         cars = [_car_of(s) for s in scenarios]
         self.car = cars[0]
         car_length = base.vehicle.length
@@ -154,20 +149,27 @@ class BatchSimulator:
         self.track_end = self.bridge.length + base.run_out + self.train_axle_span + 1.0
         self.n_grid = int(math.ceil((self.track_end - self.track_start) / self.irr_dx)) + 2
         zero_irr = np.zeros((self.n_grid, 3, 3))
-        self.shared, self.passages, self.kept_modes = build_kernel_model(
+        self.shared, self.passages, self.kept_modes, contact_arrays = build_kernel_model(
             self.bridge, cars, [s.speed for s in scenarios], [self.x_front0] * len(scenarios),
             [zero_irr] * len(scenarios), [self.track_start] * len(scenarios), self.irr_dx,
-            self.car_offsets, base.lim, base.dt, base.actuator_tau, lim_tol=base.lim_tol,
+            self.car_offsets, base.lim, base.dt, base.actuator_tau, contact=self.contact,
+            lim_tol=base.lim_tol,
             plate_follows_track=base.plate_follows_track)
         self.n_motors = self.shared.motor_dofs.shape[0] * base.n_cars
         self.n_actuators = self.passages.B_act.shape[2] * base.n_cars
-        self.schema = OutputSchema.of_model(self.shared, self.passages, base.n_cars,
-                                            self.car.actuator_names)
+        self.contact_shared, self.contact_passages = contact_arrays
+        self.schema = OutputSchema.of_model(
+            self.shared, self.passages, base.n_cars, self.car.actuator_names,
+            self.contact.wheel_contacts(self.contact_passages))
         self.layout = self.schema.layout
         self.state = initial_state(self.shared, self.passages, base.n_cars)
         self.ws = workspace_for(self.shared, self.passages, base.n_cars)
+        B = len(scenarios)
+        self.contact_state = self.contact.state(B, base.n_cars, self.contact_passages)
+        self.contact_scratch = self.contact.scratch(B, base.n_cars, self.contact_passages)
         self.solver = kernel.SolverArgs(self.shared, self.passages, self.state, self.ws,
-                                        self.layout)
+                                        self.layout, self.contact_shared, self.contact_passages,
+                                        self.contact_state, self.contact_scratch)
         self._done = np.zeros(len(scenarios), dtype=np.int64)
         self._n_steps = np.zeros(len(scenarios), dtype=np.int64)
         self._zero_currents = np.ones((len(scenarios), self.n_motors))
@@ -265,8 +267,8 @@ class BatchSimulator:
             self.load_car(b, scenario)
         self.passages.irr[b] = self.irregularity_table(self.scenarios[b], rng)
         st = self.state
-        for arr in (st.q, st.qd, st.qdd, st.u, st.ud, st.udd, st.f_act, st.lim_u, st.ct_f,
-                    st.cr_f):
+        for arr in (st.q, st.qd, st.qdd, st.u, st.ud, st.udd, st.f_act, st.lim_u,
+                    *self.contact_state):
             arr[b] = 0.0
         st.t[b] = 0.0
         st.lim_w[b] = 0.0
@@ -278,7 +280,10 @@ class BatchSimulator:
         car (vehicle, load case) and speed; the state and the irregularity stay."""
         self.scenarios[b] = scenario
         car = _car_of(scenario)
-        for key, val in condense_car(car, Newmark(scenario.dt), scenario.speed).items():
+        fields = condense_car(car, Newmark(scenario.dt), scenario.speed, self.contact)
+        for key, val in fields.pop("contact").items():
+            getattr(self.contact_passages, key)[b] = val
+        for key, val in fields.items():
             getattr(self.passages, key)[b] = val
         self.passages.speed[b] = scenario.speed
 

@@ -40,13 +40,13 @@ import numpy as np
 from limenv import validation as v
 from limenv.bridge import BridgeConfig
 from limenv.sim.config import Scenario
+from limenv.sim.contacts import CONTACT_MODES
 from limenv.sim.passage import scenario_from
 from limenv.sweep.controllers import resolve_controller
 from limenv.sweep.task import Task, row_key
 from limenv.track.shortwave import SHORT_WAVE_NAMES
 from limenv.track.source import resolve_irregularity
 from limenv.vehicle import LOAD_CASES
-from limenv.vehicle.contact import CONTACT_MODES
 
 DESIGNS = ("grid", "random")
 TOP_KEYS = ("name", "description", "design", "seeds", "controller", "parameters", "fixed",

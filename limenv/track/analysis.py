@@ -1,6 +1,6 @@
 """Which class is a track? RMS and PSD of a measured profile against the named spectra.
 
-The profile's four components (REFERENCE-DATA 3.4: vertical (z_l + z_r)/2, alignment
+The profile's four components (docs/REFERENCE-DATA.md 3.4: vertical (z_l + z_r)/2, alignment
 (y_l + y_r)/2, cross-level z_l - z_r, gauge y_l - y_r) are band-filtered
 (``MeasuredProfile.band_filtered``) and their RMS compared with sqrt(integral of S over the
 band) of every spectrum. The one-sided PSD [m^2/(rad/m)] of each component is estimated

@@ -1,4 +1,4 @@
-"""Random track samples by the spectral representation (REFERENCE-DATA 3.4).
+"""Random track samples by the spectral representation (docs/REFERENCE-DATA.md 3.4).
 
 Each component c (see ``limenv.track.spectra.COMPONENTS``) is the trigonometric series
 
@@ -23,7 +23,7 @@ spectrum the band above (``make_irregularity``); the contact-patch filter then s
 vertical and cross-level coefficients by H(W_k), which is exact for every x.
 
 The default band 1-80 m covers, for a metro at 50-90 km/h (14-25 m/s), excitation
-from 0.17-0.31 Hz (car-body modes) up to 14-25 Hz (bogie and bridge modes) (MODEL.md).
+from 0.17-0.31 Hz (car-body modes) up to 14-25 Hz (bogie and bridge modes) (docs/MODEL.md).
 """
 
 from __future__ import annotations
@@ -60,7 +60,7 @@ class TrackComponents(NamedTuple):
 
 
 def rails_from_components(c: TrackComponents) -> RailDeviations:
-    """Left/right rail deviations from the components (REFERENCE-DATA 3.4)."""
+    """Left/right rail deviations from the components (docs/REFERENCE-DATA.md 3.4)."""
     return RailDeviations(
         z_left=c.vertical + 0.5 * c.cross_level,
         z_right=c.vertical - 0.5 * c.cross_level,

@@ -31,7 +31,7 @@ the surface, whose transfer for a harmonic of wavenumber Omega is
     H(Omega) = 2 J1(Omega a) / (Omega a)       (H -> 1 for long waves)
 
 (roughness taken as correlated across the patch width). 2a is about 10-12 mm for the
-wheel and rail of CONTACT.md, so H is 0.985 at 0.1 m, 0.69 at 30 mm and has its first
+wheel and rail of docs/CONTACT.md, so H is 0.985 at 0.1 m, 0.69 at 30 mm and has its first
 zero at lambda = 2 pi a / 3.83 = 9 mm.
 """
 
@@ -48,7 +48,7 @@ from limenv.validation import non_negative, one_of, positive
 
 SATO_A_SMOOTH = 4.15e-8  # Sato coefficient, smooth wheels and rails [m^2 (rad/m)^2]
 SATO_A_ROUGH = 5.0e-7  # Sato coefficient, rough wheels and rails [m^2 (rad/m)^2]
-CONTACT_PATCH_LENGTH = 0.011  # default 2a along the rail, CONTACT.md 10-12 mm [m]
+CONTACT_PATCH_LENGTH = 0.011  # default 2a along the rail, docs/CONTACT.md 10-12 mm [m]
 
 
 def _omega(omega) -> np.ndarray:

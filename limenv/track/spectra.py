@@ -1,4 +1,4 @@
-"""Track irregularity power spectral densities (MODEL.md, Track irregularities).
+"""Track irregularity power spectral densities (docs/MODEL.md, Track irregularities).
 
 Every spectrum here is one-sided, in the spatial wavenumber Omega [rad/m], and
 returns S(Omega) in m^2/(rad/m), so that the mean square of a component over a
@@ -9,7 +9,7 @@ wavenumber band is the integral of S over that band. The four components are
 ``cross_level``  height difference Delta = z_left - z_right between the rails [m];
 ``gauge``        gauge deviation g = y_left - y_right (widening positive) [m].
 
-They map to the rails (REFERENCE-DATA 3.4) as
+They map to the rails (docs/REFERENCE-DATA.md 3.4) as
 
     z_left  = z_v + Delta/2,   z_right = z_v - Delta/2,
     y_left  = y_a + g/2,       y_right = y_a - g/2.
@@ -65,7 +65,7 @@ def _omega(omega) -> np.ndarray:
     return w
 
 
-# US FRA, Garg & Dukkipati (1984) (REFERENCE-DATA 3.1): class -> (A_v, A_a [cm^2 rad/m],
+# US FRA, Garg & Dukkipati (1984) (docs/REFERENCE-DATA.md 3.1): class -> (A_v, A_a [cm^2 rad/m],
 # Omega_s, Omega_c [rad/m]).
 _FRA_TABLE = {
     1: (1.2107, 3.3634, 0.6046, 0.8245),
@@ -118,7 +118,7 @@ class FraSpectrum:
         return ()
 
 
-# German spectra, ORE B176 (REFERENCE-DATA 3.2): level -> (A_v, A_a, A_g [m rad]).
+# German spectra, ORE B176 (docs/REFERENCE-DATA.md 3.2): level -> (A_v, A_a, A_g [m rad]).
 _GERMAN_TABLE = {
     "low": (4.032e-7, 2.119e-7, 5.32e-8),
     "high": (1.080e-6, 6.125e-7, 1.032e-7),
@@ -183,7 +183,7 @@ class GermanSpectrum:
         return ()
 
 
-# Chinese ballastless track, TB/T 3352-2014 (REFERENCE-DATA 3.3): S(f) = A / f^k with f in
+# Chinese ballastless track, TB/T 3352-2014 (docs/REFERENCE-DATA.md 3.3): S(f) = A / f^k with f in
 # 1/m and S in mm^2/(1/m); component -> ((A, k) per segment, breakpoints f [1/m]).
 _CHINA_TABLE = {
     "vertical": (

@@ -240,7 +240,7 @@ def build_car(cfg: VehicleConfig | None = None, load: str = "AW2",
     lim_u = np.zeros(n_free)
     lim_w = np.zeros(n_iface)
     for bogie, plate in zip(bogies, plates, strict=True):
-        lim_u[bogie.coords[3]] -= f0  # attraction pulls the bogie down (MODEL.md)
+        lim_u[bogie.coords[3]] -= f0  # attraction pulls the bogie down (docs/MODEL.md)
         lim_w[plate.coords[3] - n_free] += f0  # ... and the plate (deck) up
     # static forces from the springs alone (K without the LIM tangent)
     f_static = _static_interface_forces(asm, n_free, gravity_u + lim_u, gravity_w + lim_w)

@@ -1,7 +1,7 @@
-"""LIM metro car and train configuration (paper Table 1 and Sec. 3.1; MODEL.md "LIM vehicle").
+"""LIM metro car and train configuration (paper Table 1 and Sec. 3.1; docs/MODEL.md "LIM vehicle").
 
 Stiffness and damping are per spring: the primary values act on one side of one wheelset, the
-secondary values on one side of one bogie (MODEL.md decision). Geometry follows our axes
+secondary values on one side of one bogie (docs/MODEL.md decision). Geometry follows our axes
 (x forward, y left, z up) with the heights of Table 1 read as:
 
 - h1: car-body centre of gravity above the secondary suspension (the car-body end of the
@@ -104,7 +104,7 @@ class VehicleConfig:
 
     def car_body_mass_for(self, load: str) -> float:
         """Car-body mass of a load case [kg]; AW0 keeps the paper's axle-load difference exact:
-        M_c(AW0) = M_c(AW2) - 4 (P_crush - P_tare) / g (MODEL.md)."""
+        M_c(AW0) = M_c(AW2) - 4 (P_crush - P_tare) / g (docs/MODEL.md)."""
         v.one_of("load", load, LOAD_CASES)
         if load == "AW2":
             return self.car_body_mass

@@ -17,7 +17,7 @@ static deflection shape ``w(x) = w0 exp(-beta|x|)(cos beta x + sin beta x)``,
 
 These are the ``Mt, Kt, Ct`` per wheel of the P2 formula (Jenkins et al. 1974). The wheels
 of a bogie (2 m apart, ``beta * 2 m`` about 2.5) are taken as independent layers.
-Defaults (CONTACT.md): CHN60 rail (60.64 kg/m, I = 3217 cm^4, E = 206 GPa; GB/T 2585),
+Defaults (docs/CONTACT.md): CHN60 rail (60.64 kg/m, I = 3217 cm^4, E = 206 GPa; GB/T 2585),
 fastener 40 MN/m and 50 kN s/m every 0.6 m (metro ballastless track, within the published
 20-80 MN/m range), wheel radius 0.365 m. The paper gives no contact data: every value is an
 assumption and a field.
@@ -32,12 +32,10 @@ import numpy as np
 
 from limenv import validation as v
 
-CONTACT_MODES = ("rigid", "hertz", "creep")
-
 
 def zhai_hertz_constant(wheel_radius: float) -> float:
     """Zhai's Hertz constant of a conical tread, G = 4.57 R^-0.149 1e-8 [m/N^(2/3)]
-    (Zhai, Vehicle-track coupled dynamics, 2020; CONTACT.md)."""
+    (Zhai, Vehicle-track coupled dynamics, 2020; docs/CONTACT.md)."""
     return 4.57e-8 * wheel_radius ** -0.149
 
 
@@ -45,13 +43,13 @@ def zhai_hertz_constant(wheel_radius: float) -> float:
 class HertzContact:
     """Data of the elastic wheel-rail contact and of the track layer under each wheel."""
 
-    wheel_radius: float = 0.365  # R, new 730 mm wheel of a LIM metro car [m] (CONTACT.md)
+    wheel_radius: float = 0.365  # R, new 730 mm wheel of a LIM metro car [m] (docs/CONTACT.md)
     hertz_constant: float | None = None  # G [m/N^(2/3)]; None: Zhai's conical-tread value at R
     rail_mass: float = 60.64  # m_r, CHN60 rail [kg/m] (GB/T 2585)
     rail_inertia: float = 3217e-8  # I, CHN60 vertical second moment [m^4]
     rail_modulus: float = 206e9  # E of rail steel [Pa]
-    fastener_stiffness: float = 40e6  # vertical stiffness per fastener [N/m] (CONTACT.md)
-    fastener_damping: float = 50e3  # vertical damping per fastener [N s/m] (CONTACT.md)
+    fastener_stiffness: float = 40e6  # vertical stiffness per fastener [N/m] (docs/CONTACT.md)
+    fastener_damping: float = 50e3  # vertical damping per fastener [N s/m] (docs/CONTACT.md)
     fastener_spacing: float = 0.6  # [m]
     tol: float = 1e-7  # contact fixed-point tolerance, relative to each wheel's static load
 
@@ -129,14 +127,6 @@ class HertzContact:
         """dP/ddelta = 1.5 P / delta at the load P [N/m]."""
         load = np.asarray(load, dtype=float)
         return 1.5 * load / self.compression(load)
-
-
-def check_contact(name: str, mode: str) -> str:
-    """A contact mode name, or a ValueError naming the accepted ones."""
-    if not isinstance(mode, str):
-        raise TypeError(f"{name} must be a str, one of {CONTACT_MODES}, got "
-                        f"{type(mode).__name__}")
-    return v.one_of(name, mode, CONTACT_MODES)
 
 
 def jenkins_p2(static_load: float, joint_angle: float, speed: float, unsprung_mass: float,

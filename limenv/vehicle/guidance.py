@@ -49,16 +49,16 @@ from limenv.vehicle.wheel_profile import (
 
 @dataclass(frozen=True)
 class CreepContact:
-    """Data of the tangential wheel-rail contact (CONTACT.md defaults; the paper has none)."""
+    """Data of the tangential wheel-rail contact (docs/CONTACT.md defaults; the paper has none)."""
 
     profile: WheelProfile = field(default_factory=WheelProfile)  # conical 1:20
     rail: RailProfile = field(default_factory=RailProfile)  # CHN60 crown 300 mm, 1:40
-    half_spacing: float = 0.7465  # b: gauge 1435 mm + rail head, half [m] (CONTACT.md)
-    friction: float = 0.3  # mu, dry rail (CONTACT.md)
+    half_spacing: float = 0.7465  # b: gauge 1435 mm + rail head, half [m] (docs/CONTACT.md)
+    friction: float = 0.3  # mu, dry rail (docs/CONTACT.md)
     modulus: float = 206e9  # E of wheel and rail steel [Pa]
     poisson: float = 0.28  # of steel; shear modulus E / (2 (1 + nu)) = 80.5 GPa
-    flangeway_clearance: float = 0.009  # (1435 - 1353 - 2 x 32) / 2 mm (CONTACT.md) [m]
-    flange_stiffness: float = 1e8  # lateral rail stiffness at flange contact [N/m] (CONTACT.md)
+    flangeway_clearance: float = 0.009  # (1435 - 1353 - 2 x 32) / 2 mm (docs/CONTACT.md) [m]
+    flange_stiffness: float = 1e8  # lateral rail stiffness at flange contact [N/m] (docs/CONTACT.md)
     table_half_width: float = 0.015  # contact functions tabulated over +-this [m]
     table_points: int = 301
 

@@ -190,15 +190,18 @@ def _guidance_all(q, qd, W, speed, r0, b, loads, coef, friction, clearance, flan
 
 
 @njit(cache=True)
-def integrate_lateral(M, C, K, Ct, Kt, Khat_inv, W, q0, qd0, dt, n_steps, speed, r0, b, loads,
-                      coef, friction, clearance, flange_k, y0, dy, table, tol, max_iter, q_out):
+def integrate_lateral(mats, q0, qd0, dt, n_steps, speed, contact, tol, max_iter, q_out):
     """Newmark average acceleration of ``M q'' + C q' + K q = W^T g(W q, W q')`` written as
     ``M q'' + (C + Ct) q' + (K + Kt) q = W^T g + Ct q' + Kt q`` with the guidance tangent
     ``Ct, Kt`` on the left, so that ``Khat_inv = (K + Kt + 2/dt (C + Ct) + 4/dt^2 M)^-1`` is
     constant; per step the right side is iterated until the change of q is below ``tol``
     times its size (plus 1e-12 m). Writes q at every step into ``q_out`` (n_steps + 1, n);
     returns the most iterations a step took, or -1 if a step did not converge in
-    ``max_iter``."""
+    ``max_iter``. ``mats`` = (M, C, K, Ct, Kt, Khat_inv, W); ``contact`` = (r0, b, loads,
+    coef, friction, clearance, flange_k, y0, dy, table), the arguments of ``_guidance_all``.
+    """
+    M, C, K, Ct, Kt, Khat_inv, W = mats
+    r0, b, loads, coef, friction, clearance, flange_k, y0, dy, table = contact
     n = q0.shape[0]
     Cp = C + Ct
     q = q0.copy()
@@ -272,11 +275,12 @@ def simulate(model: LateralModel, guidance: GuidanceModel, speed: float, q0, dur
     Khat = model.K + Kt + (2.0 / dt) * (model.C + Ct) + (4.0 / dt ** 2) * model.M
     geo = guidance.geometry
     q_out = np.zeros((n_steps + 1, model.n))
-    worst = integrate_lateral(model.M, model.C, model.K, Ct, Kt, np.linalg.inv(Khat), model.W,
-                              q0, qd0, dt, n_steps, speed, geo.wheel_radius, geo.half_spacing,
-                              guidance.loads, guidance.coefficients, guidance.friction,
-                              guidance.flangeway_clearance, guidance.flange_stiffness, geo.y0,
-                              geo.dy, geo.table, tol, max_iter, q_out)
+    mats = (model.M, model.C, model.K, Ct, Kt, np.linalg.inv(Khat), model.W)
+    contact = (float(geo.wheel_radius), float(geo.half_spacing), guidance.loads,
+               guidance.coefficients, float(guidance.friction),
+               float(guidance.flangeway_clearance), float(guidance.flange_stiffness),
+               float(geo.y0), float(geo.dy), geo.table)
+    worst = integrate_lateral(mats, q0, qd0, dt, n_steps, speed, contact, tol, max_iter, q_out)
     if worst < 0:
         raise RuntimeError(f"the contact iteration did not converge in {max_iter} iterations "
                            f"at {speed} m/s; reduce dt")

@@ -6,36 +6,33 @@ stage                  module                           paper
 ``newmark_history``    ``newmark``                      Newmark scheme of Eq. 13; Eq. 11
 ``actuator_lag``       ``car``                          (active suspension, beyond the paper)
 ``track_input``        ``track``                        Eqs. 10, 12
-``contact_input``      ``contact`` (elastic contact)    (beyond the paper)
 ``car_rhs``            ``car``                          Eqs. 4-5, 8
+contact input          the contact's role               (beyond the paper)
 ``assemble_modal``     ``modal``                        Eq. 13 condensed (Eqs. 15-17)
 fixed point:           (the driver's loop)              Eqs. 1-3, 9, 18
   ``apply_lim_forces`` ``car``                          Eq. 9
-  ``apply_contact_f.`` ``contact`` (elastic contact)    (beyond the paper)
+  contact apply        the contact's role               (beyond the paper)
   ``modal_load``       ``modal``                        Eqs. 15-18
   ``modal_solve``      ``modal``
   ``car_response``     ``car``                          Eq. 12
   ``lim_forces``       ``lim``                          Eqs. 1-3, 9
-  ``contact_forces``   ``contact`` (elastic contact)    (beyond the paper)
-  ``apply_creep_f.``   ``creep`` (creep contact)        (beyond the paper)
-  ``creep_forces``     ``creep`` (creep contact)        (beyond the paper)
+  contact update       the contact's role               (beyond the paper)
 ``newmark_update``     ``newmark``                      Newmark scheme of Eq. 13
 ``deck_outputs``       ``outputs``                      Eq. 10
 ``car_outputs``        ``outputs``
 ``interface_forces``   ``outputs``                      Eq. 8
-``wheel_outputs``      ``outputs``                      Eqs. 8, 17; Sec. 3.3.3
-``contact_wheel_o.``   ``outputs`` (elastic contact)    (wheel loads from the contact)
-``creep_wheel_out.``   ``creep`` (creep contact)        (Q/P per wheel from the contact)
+contact outputs        the contact's role               Eqs. 8, 17; Sec. 3.3.3
 =====================  ===============================  ======================================
 
-Each stage is a compiled function of arrays and scalars (``inline="always"``: the driver
-compiles to one function), callable on its own and checked against a plain numpy twin in
-``tests/naive.py``. The driver hands them borrowed views of its arrays (``_borrow``), so
-that the inlined calls count no references. The elastic wheel-rail contact (``contact="hertz"``, stages of
-``contact``, run only when the car has contacts) joins the fixed point: its forces are
-applied after the LIM forces (``apply_contact_forces``) and updated after them
-(``contact_forces``); the wheel loads then come from the Hertz forces
-(``contact_wheel_outputs`` in place of ``wheel_outputs``).
+Each stage is a compiled function (``inline="always"``: the driver compiles to one
+function), callable on its own and checked against a plain numpy twin in
+``tests/naive.py``. The driver hands them borrowed views of its arrays
+(``limenv.numba_compat.borrow``), so that the inlined calls count no references. The wheel-rail
+contact's four roles (``limenv.sim.contacts.roles``) are implemented by each contact model
+of ``limenv.sim.contacts`` from the stages here: ``wheel_outputs`` (rigid: wheel loads from
+the primary suspension), ``contact_input``, ``apply_contact_forces``, ``contact_forces`` and
+``contact_wheel_outputs`` (the Hertz contact), ``apply_creep_forces``, ``creep_forces`` and
+``creep_wheel_outputs`` (the creep contact's guidance).
 
 numba's cache keys a compiled function on its own source file only; ``limenv.kernel_cache``
 adds a stamp of every compiled source of the package, so editing a stage recompiles the step.

@@ -29,8 +29,7 @@ def actuator_lag(act_cmd, lag_coef, f_act):
 
 
 @njit(cache=True, inline="always")
-def car_rhs(u, ud, udd, f_act, wc, a0, a1, a2, M, C, K_uw, C_uw, B_act, Khat_inv, Q, C_wu,
-            K_ww, C_ww, M_ww, f_static, patterns, hu_v, hu_a, base_u, ubar0, fc0):
+def car_rhs(u, ud, udd, f_act, wc, a0, a1, a2, car, patterns, hu_v, hu_a, base_u, ubar0, fc0):
     """Right-hand side of each car without LIM forces (paper Eqs. 4-5) and what it implies
     for ``q_{n+1} = 0``.
 
@@ -40,8 +39,12 @@ def car_rhs(u, ud, udd, f_act, wc, a0, a1, a2, M, C, K_uw, C_uw, B_act, Khat_inv
     Eq. 8 and the plate reaction), ``f_static - Q ubar0 - C_wu hu_v - K_ww wc - C_ww wc' -
     M_ww wc''`` with ``Q = K_wu + a1 C_wu``. The matrices are visited through their nonzero
     ``patterns`` (count, columns per row) of M|C, K_uw|C_uw, Q|C_wu, K_ww|C_ww|M_ww.
-    ``hu_v``, ``hu_a`` (nf) are scratch.
+    ``car`` holds the passage's matrices (``M``, ``C``, ``K_uw``, ``C_uw``, ``B_act``,
+    ``Khat_inv``, ``Q``, ``C_wu``, ``K_ww``, ``C_ww``, ``M_ww``, ``f_static``: the
+    ``PassageModel`` fields of one passage); ``hu_v``, ``hu_a`` (nf) are scratch.
     """
+    M, C, K_uw, C_uw, B_act, Khat_inv = car.M, car.C, car.K_uw, car.C_uw, car.B_act, car.Khat_inv
+    Q, C_wu, K_ww, C_ww, M_ww, f_static = car.Q, car.C_wu, car.K_ww, car.C_ww, car.M_ww, car.f_static
     uu_count, uu_cols, uw_count, uw_cols, wu_count, wu_cols, ww_count, ww_cols = patterns
     n_cars = u.shape[0]
     nf = u.shape[1]

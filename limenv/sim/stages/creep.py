@@ -73,13 +73,15 @@ def _scaled(coef, P, P0, out):
 
 
 @njit(cache=True, inline="always")
-def creep_forces(u1, u, ud, w1, gq, wc, onb, rslope, v, a1, ws_iface, cr_cols, cr_vals, cr_coef,
-                 cr_damp, cr_J, ct_P0, ct_P, r0, b, mu, clearance, flange_k, y0, dy, table,
-                 cr_c, cr_f, cr_Q):
+def creep_forces(cs, cp, cst, cw, kin):
     """Guidance forces of every wheelset for the car DOF ``u1`` and the interface motion
-    ``w1``, ``gq`` (module docstring): the new ``cr_f`` and the lateral rail forces on the
-    wheels ``cr_Q`` (n_cars, 2 n_ws: left, right); returns the largest change of ``cr_f``
-    relative to the wheel's static load (the yaw moment over ``b``)."""
+    ``w1``, ``gq`` of ``kin`` (``limenv.sim.contacts.roles``; module docstring): the new
+    ``cst.g`` and the lateral rail forces on the wheels ``cw.Q`` (n_cars, 2 n_ws: left,
+    right); returns the largest change of ``cst.g`` relative to the wheel's static load (the
+    yaw moment over ``b``). ``cs``, ``cp``, ``cst``, ``cw``: the creep contact's tuples
+    (``limenv.sim.contacts.creep``), the Hertz forces ``cw.P`` of the current iterate."""
+    u1, u, ud, w1, gq, wc, onb, rslope, v, a1, ws_iface = kin
+    cr_cols, cr_vals, cr_f, cr_c, b = cp.cols, cp.vals, cst.g, cw.c, cs.b
     change = 0.0
     for c in range(cr_f.shape[0]):
         for w in range(cr_f.shape[1] // 2):
@@ -99,38 +101,41 @@ def creep_forces(u1, u, ud, w1, gq, wc, onb, rslope, v, a1, ws_iface, cr_cols, c
                 slope += gq[c, iy, 1]
             y = y_u - w1[c, iy]
             yd -= wd
-            PL = ct_P[c, 2 * w]
-            PR = ct_P[c, 2 * w + 1]
-            _scaled(cr_coef[w, 0], PL, ct_P0[w, 0], cr_c[0])
-            _scaled(cr_coef[w, 1], PR, ct_P0[w, 1], cr_c[1])
-            fy, mz, ql, qr = wheelset_guidance(y, p_u - slope, yd, pd, v, r0, b, PL, PR,
-                                               cr_c[0], cr_c[1], mu, clearance, flange_k,
-                                               y0, dy, table)
-            gy = cr_f[c, ky] - (fy + cr_damp[w, 0] * yd)
-            gp = cr_f[c, kp] - (mz + cr_damp[w, 1] * pd)
-            dy_ = -(cr_J[w, 0, 0] * gy + cr_J[w, 0, 1] * gp)
-            dp_ = -(cr_J[w, 1, 0] * gy + cr_J[w, 1, 1] * gp)
-            p0 = 0.5 * (ct_P0[w, 0] + ct_P0[w, 1])
+            PL = cw.P[c, 2 * w]
+            PR = cw.P[c, 2 * w + 1]
+            _scaled(cp.coef[w, 0], PL, cp.P0[w, 0], cr_c[0])
+            _scaled(cp.coef[w, 1], PR, cp.P0[w, 1], cr_c[1])
+            fy, mz, ql, qr = wheelset_guidance(y, p_u - slope, yd, pd, v, cs.r0, b, PL, PR,
+                                               cr_c[0], cr_c[1], cs.mu, cs.clear, cs.kf,
+                                               cs.y0, cs.dy, cs.table)
+            gy = cr_f[c, ky] - (fy + cp.damp[w, 0] * yd)
+            gp = cr_f[c, kp] - (mz + cp.damp[w, 1] * pd)
+            dy_ = -(cp.J[w, 0, 0] * gy + cp.J[w, 0, 1] * gp)
+            dp_ = -(cp.J[w, 1, 0] * gy + cp.J[w, 1, 1] * gp)
+            p0 = 0.5 * (cp.P0[w, 0] + cp.P0[w, 1])
             change = max(change, max(abs(dy_), abs(dp_) / b) / p0)
             cr_f[c, ky] += dy_
             cr_f[c, kp] += dp_
-            cr_Q[c, ky] = ql
-            cr_Q[c, kp] = qr
+            cw.Q[c, ky] = ql
+            cw.Q[c, kp] = qr
     return change
 
 
 @njit(cache=True, inline="always")
-def creep_wheel_outputs(cr_Q, ct_P, row, col_qp_flange):
-    """On creep contacts Q/P is per wheel, from its own lateral rail force and load:
-    ``max(|Q_L| / P_L, |Q_R| / P_R)`` per wheelset (infinite for a wheel off its rail)
-    replaces the flange-side split of ``wheel_outputs``."""
+def creep_wheel_outputs(cr_Q, ct_P, row, lay):
+    """On creep contacts each wheel has a lateral force of its own: the force of the wheel
+    on its rail, ``-Q`` of the rail's force ``cr_Q`` (n_cars, 2 n_ws) on it, and the per-wheel
+    Q/P, ``max(|Q_L| / P_L, |Q_R| / P_R)`` per wheelset (infinite for a wheel off its rail),
+    replace the flange-side assignment of ``wheel_outputs`` in their columns of ``lay``."""
     n_cars = cr_Q.shape[0]
     nws = cr_Q.shape[1] // 2
     for c in range(n_cars):
         for w in range(nws):
             worst = 0.0
             for s in range(2):
-                P = ct_P[c, 2 * w + s]
-                r = abs(cr_Q[c, 2 * w + s]) / P if P > 0.0 else np.inf
+                k = 2 * w + s
+                P = ct_P[c, k]
+                r = abs(cr_Q[c, k]) / P if P > 0.0 else np.inf
                 worst = max(worst, r)
-            row[col_qp_flange + c * nws + w] = worst
+                row[lay.wheel_lateral_force + 2 * (c * nws + w) + s] = -cr_Q[c, k]
+            row[lay.qp_wheel + c * nws + w] = worst

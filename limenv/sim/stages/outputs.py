@@ -89,16 +89,17 @@ def interface_forces(q1, fc, G, onb, comp_start, iface_comp, T0, T1, T2, t_count
 
 
 @njit(cache=True, inline="always")
-def wheel_outputs(fk, ws_iface, half_spacing, P_static, row, col_load, col_lateral,
-                  col_qp_flange, col_qp_prop, col_dpp):
+def wheel_outputs(fk, ws_iface, half_spacing, P_static, row, lay):
     """Wheel loads and safety indices of every wheelset from its interface forces ``fk``
-    (paper Eq. 8; Sec. 3.3.3), written car-major from the given columns.
+    (paper Eq. 8; Sec. 3.3.3), written car-major into ``row`` at the columns of ``lay``.
 
     The wheelset's vertical force ``P = -f_z`` and roll moment ``f_r`` split into
     ``P_L, P_R = (P -+ f_r / B) / 2`` (B the contact half spacing); the lateral force
     ``H = f_y``; the derailment factor Q/P with all of H on the flange-side wheel and with H
     in proportion to the loads; the offload factor ``dP/P = (P_static - P) / P_static`` per
-    wheel. A negative index in ``ws_iface`` marks a coordinate the vehicle does not have.
+    wheel; each wheel's lateral force (the wheelsets follow the track here, so all of H on
+    the flange-side wheel) and the per-wheel Q/P. A negative index in ``ws_iface`` marks a
+    coordinate the vehicle does not have.
     """
     n_cars = fk.shape[0]
     nws = ws_iface.shape[0]
@@ -110,33 +111,42 @@ def wheel_outputs(fk, ws_iface, half_spacing, P_static, row, col_load, col_later
             P = -fz
             PL = 0.5 * (P - fr / half_spacing)
             PR = 0.5 * (P + fr / half_spacing)
-            _wheel_indices(c * nws + w, PL, PR, P, fy, P_static[w, 0], P_static[w, 1], row,
-                           col_load, col_lateral, col_qp_flange, col_qp_prop, col_dpp)
+            _wheel_indices(c * nws + w, PL, PR, P, fy, P_static[w, 0], P_static[w, 1], row, lay)
 
 
 @njit(cache=True, inline="always")
-def _wheel_indices(j, PL, PR, P, fy, PL0, PR0, row, col_load, col_lateral, col_qp_flange,
-                   col_qp_prop, col_dpp):
-    """Wheel loads, lateral force, Q/P (both splits) and dP/P of wheelset ``j`` of the train
-    into ``row``."""
-    row[col_load + 2 * j] = PL
-    row[col_load + 2 * j + 1] = PR
-    row[col_lateral + j] = fy
+def _wheel_qp(Q, P):
+    """One wheel's derailment factor |Q| / P (infinite for a wheel off its rail)."""
+    return abs(Q) / P if P > 0.0 else np.inf
+
+
+@njit(cache=True, inline="always")
+def _wheel_indices(j, PL, PR, P, fy, PL0, PR0, row, lay):
+    """Wheel loads, lateral force, Q/P (both splits), dP/P, and the per-wheel lateral force
+    and Q/P with all of H on the flange-side wheel, of wheelset ``j`` of the train into
+    ``row``."""
+    row[lay.wheel_load + 2 * j] = PL
+    row[lay.wheel_load + 2 * j + 1] = PR
+    row[lay.lateral_force + j] = fy
     # all of H on the flange-side wheel: H > 0 pushes the track to the left
     pf = PL if fy >= 0.0 else PR
-    row[col_qp_flange + j] = abs(fy) / pf if pf > 0.0 else np.inf
-    row[col_qp_prop + j] = abs(fy) / P if P > 0.0 else np.inf
-    row[col_dpp + 2 * j] = (PL0 - PL) / PL0
-    row[col_dpp + 2 * j + 1] = (PR0 - PR) / PR0
+    row[lay.qp_flange + j] = abs(fy) / pf if pf > 0.0 else np.inf
+    row[lay.qp_prop + j] = abs(fy) / P if P > 0.0 else np.inf
+    row[lay.dpp + 2 * j] = (PL0 - PL) / PL0
+    row[lay.dpp + 2 * j + 1] = (PR0 - PR) / PR0
+    QL = fy if fy >= 0.0 else 0.0
+    QR = fy if fy < 0.0 else 0.0
+    row[lay.wheel_lateral_force + 2 * j] = QL
+    row[lay.wheel_lateral_force + 2 * j + 1] = QR
+    row[lay.qp_wheel + j] = max(_wheel_qp(QL, PL), _wheel_qp(QR, PR))
 
 
 @njit(cache=True, inline="always")
-def contact_wheel_outputs(fk, ct_P, ws_iface, P_static, row, col_load, col_lateral,
-                          col_qp_flange, col_qp_prop, col_dpp, col_loss):
+def contact_wheel_outputs(fk, ct_P, ws_iface, P_static, row, lay):
     """``wheel_outputs`` on elastic contacts: the wheel loads are the Hertz forces ``ct_P``
     (n_cars, n_ws*2) themselves, the lateral force H the wheelset's interface force; a wheel
-    off its rail reports P = 0 (dP/P = 1) and 1 in its loss-of-contact column ``col_loss``.
-    Returns the number of wheels off their rails."""
+    off its rail reports P = 0 (dP/P = 1) and 1 in its loss-of-contact column. Returns the
+    number of wheels off their rails."""
     n_cars = fk.shape[0]
     nws = ws_iface.shape[0]
     lost = 0
@@ -146,10 +156,9 @@ def contact_wheel_outputs(fk, ct_P, ws_iface, P_static, row, col_load, col_later
             PL = ct_P[c, 2 * w]
             PR = ct_P[c, 2 * w + 1]
             j = c * nws + w
-            _wheel_indices(j, PL, PR, PL + PR, fy, P_static[w, 0], P_static[w, 1], row,
-                           col_load, col_lateral, col_qp_flange, col_qp_prop, col_dpp)
+            _wheel_indices(j, PL, PR, PL + PR, fy, P_static[w, 0], P_static[w, 1], row, lay)
             for s in range(2):
                 off = PL <= 0.0 if s == 0 else PR <= 0.0
-                row[col_loss + 2 * j + s] = 1.0 if off else 0.0
+                row[lay.contact_loss + 2 * j + s] = 1.0 if off else 0.0
                 lost += 1 if off else 0
     return lost

@@ -1,0 +1,149 @@
+"""Creep contact (``contact="creep"``): the Hertz contact with guided wheelsets, their
+lateral and yaw motion free and driven by Kalker creep forces with saturation, gravitational
+stiffness and flange contact (``limenv.vehicle.creep_car``, ``limenv.sim.stages.creep``)."""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numba.extending import overload
+
+from limenv.numba_compat import is_named
+from limenv.sim.contacts import hertz
+from limenv.sim.contacts.base import ContactModel, wheelset_blocks
+from limenv.sim.contacts.roles import contact_apply, contact_outputs, contact_update
+from limenv.sim.stages.contact import apply_contact_forces, contact_forces
+from limenv.sim.stages.creep import apply_creep_forces, creep_forces, creep_wheel_outputs
+from limenv.sim.stages.outputs import contact_wheel_outputs
+from limenv.vehicle.creep_car import build_creep_car
+
+
+class Shared(NamedTuple):
+    G: float  # Hertz constant [m/N^(2/3)]
+    tol: float  # contact force tolerance relative to the static wheel load
+    table: np.ndarray  # (n_tab, 4) contact functions r_L - r_R, delta_L, delta_R, roll
+    y0: float  # first lateral displacement of the table [m]
+    dy: float  # its spacing [m]
+    r0: float  # nominal rolling radius [m]
+    b: float  # half the distance of the contact points [m]
+    mu: float  # friction coefficient
+    clear: float  # flangeway clearance [m]
+    kf: float  # flange contact stiffness [N/m]
+
+
+class Passage(NamedTuple):
+    rows: np.ndarray  # the Hertz contacts' (limenv.sim.contacts.hertz.Passage)
+    KB: np.ndarray
+    QKB: np.ndarray
+    S: np.ndarray
+    P0: np.ndarray
+    kH: np.ndarray
+    d0: np.ndarray
+    g_rows: np.ndarray  # (B, ncr, nf) lateral (at the contacts) and yaw rows per wheelset
+    cols: np.ndarray  # (B, ncr, k) int64 the rows' nonzero columns (padded with zeros)
+    vals: np.ndarray  # (B, ncr, k) their values
+    g_KB: np.ndarray  # (B, ncr, nf) Khat_inv n
+    g_QKB: np.ndarray  # (B, ncr, ni) Q Khat_inv n
+    coef: np.ndarray  # (B, ncr/2, 2, 4) Kalker's f11, f22, f23, f33 at the static loads
+    damp: np.ndarray  # (B, ncr/2, 2) linear creep damping in the matrices (lateral, yaw)
+    J: np.ndarray  # (B, ncr/2, 2, 2) (I - D S)^-1 of the quasi-Newton update per wheelset
+
+
+class State(NamedTuple):
+    f: np.ndarray  # (B, n_cars, nc) Hertz force beyond the linear tangent [N]
+    g: np.ndarray  # (B, n_cars, ncr) creep force beyond the linear damping [N, N m]
+
+
+class Scratch(NamedTuple):
+    r: np.ndarray  # (B, n_cars, nc) rail irregularity under each wheel [m]
+    P: np.ndarray  # (B, n_cars, nc) Hertz force of each wheel [N]
+    Q: np.ndarray  # (B, n_cars, ncr) lateral rail force on each wheel [N]
+    c: np.ndarray  # (B, 2, 4) Kalker's coefficients of a wheelset's wheels at their loads
+
+
+def shared(car) -> Shared:
+    creep = car.creep
+    geo = creep.geometry(car.contact.wheel_radius)
+    return Shared(G=float(car.contact.G), tol=float(car.contact.tol),
+                  table=np.ascontiguousarray(geo.table, dtype=float), y0=geo.y0, dy=geo.dy,
+                  r0=float(geo.wheel_radius), b=float(geo.half_spacing),
+                  mu=float(creep.friction), clear=float(creep.flangeway_clearance),
+                  kf=float(creep.flange_stiffness))
+
+
+def condense(car, Khat_inv: np.ndarray, Q: np.ndarray, speed: float) -> dict[str, np.ndarray]:
+    """The Hertz contacts' constants and the guidance rows of one car (module docstring of
+    ``limenv.sim.stages.creep``)."""
+    nf = Khat_inv.shape[0]
+    rows = np.asarray(car.creep_rows, dtype=float).reshape(-1, nf)
+    if not np.isclose(car.creep_speed, speed, rtol=1e-12):
+        raise ValueError(f"the car's creep damping is for {car.creep_speed!r} m/s, the "
+                         f"passage runs at {speed!r} m/s: build the car for its speed")
+    KB = rows @ Khat_inv  # Khat is symmetric (the creep damping in it too)
+    S = wheelset_blocks(KB, rows)
+    D = np.asarray(car.creep_jacobian, dtype=float).reshape(-1, 2, 2)
+    width = max(1, int((rows != 0.0).sum(axis=1).max()))
+    cols = np.zeros((rows.shape[0], width), dtype=np.int64)
+    vals = np.zeros((rows.shape[0], width))
+    for k, row in enumerate(rows):
+        nz = np.flatnonzero(row)
+        cols[k, :nz.size], vals[k, :nz.size] = nz, row[nz]
+    return {**hertz.condense(car, Khat_inv, Q, speed),
+            "g_rows": rows, "cols": cols, "vals": vals, "g_KB": KB, "g_QKB": KB @ Q.T,
+            "coef": np.asarray(car.creep_coefficients, dtype=float).reshape(-1, 2, 4),
+            "damp": np.asarray(car.creep_damping, dtype=float).reshape(-1, 2),
+            "J": np.linalg.inv(np.eye(2) - D @ S)}
+
+
+def state(B: int, n_cars: int, passage) -> State:
+    return State(f=np.zeros((B, n_cars, passage.rows.shape[1])),
+                 g=np.zeros((B, n_cars, passage.g_rows.shape[1])))
+
+
+def scratch(B: int, n_cars: int, passage) -> Scratch:
+    nc = passage.rows.shape[1]
+    return Scratch(r=np.zeros((B, n_cars, nc)), P=np.zeros((B, n_cars, nc)),
+                   Q=np.zeros((B, n_cars, passage.g_rows.shape[1])), c=np.zeros((B, 2, 4)))
+
+
+hertz.share_roles(Passage, apply=False, outputs=False)
+
+
+@overload(contact_apply, inline="always")
+def _apply(cs, cp, cst, cw, ws_iface, ubar, fc):
+    if is_named(cp, Passage):
+        def impl(cs, cp, cst, cw, ws_iface, ubar, fc):
+            apply_contact_forces(cst.f, cp.KB, cp.QKB, ubar, fc)
+            apply_creep_forces(cst.g, cp.g_KB, cp.g_QKB, ws_iface, ubar, fc)
+        return impl
+
+
+@overload(contact_update, inline="always")
+def _update(cs, cp, cst, cw, kin):
+    if is_named(cp, Passage):
+        def impl(cs, cp, cst, cw, kin):
+            vertical_ok = contact_forces(kin[0], cp.rows, cw.r, cp.S, cp.P0, cp.kH, cp.d0, cs.G,
+                                         cst.f, cw.P) <= cs.tol
+            return vertical_ok & (creep_forces(cs, cp, cst, cw, kin) <= cs.tol)
+        return impl
+
+
+@overload(contact_outputs, inline="always")
+def _outputs(cs, cp, cst, cw, fk, ws_iface, half_spacing, P_static, row, lay):
+    if is_named(cp, Passage):
+        def impl(cs, cp, cst, cw, fk, ws_iface, half_spacing, P_static, row, lay):
+            contact_wheel_outputs(fk, cw.P, ws_iface, P_static, row, lay)
+            creep_wheel_outputs(cw.Q, cw.P, row, lay)
+        return impl
+
+
+MODEL = ContactModel(
+    name="creep",
+    summary="the Hertz contact with wheelsets guided by Kalker creep forces (lateral and yaw)",
+    car_args=lambda s: (s.vehicle, s.load, s.hertz, s.creep, s.speed, s.dt),
+    build_car=build_creep_car,
+    Shared=Shared, Passage=Passage, State=State, Scratch=Scratch,
+    shared=shared, condense=condense, state=state, scratch=scratch,
+    wheel_contacts=lambda passage: passage.P0.shape[1],
+)

@@ -1,0 +1,186 @@
+"""contact='linear': the Hertz contact linearised about the static load, through every
+entry point, against its dense twin and against the Hertz contact it linearises."""
+
+import json
+import subprocess
+import sys
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from naive import DenseTwin
+
+import limenv  # noqa: F401  (registers LimBridge-v0)
+from limenv.sim import BatchSimulator, Scenario, Simulator
+from limenv.sim.contacts import CONTACT_MODES, CONTACTS
+from limenv.track import MeasuredProfile
+from limenv.vehicle.contact import HertzContact
+
+
+def test_linear_kernel_equals_dense_twin():
+    """The kernel (the excitation k_H0 r outside the condensed car matrices) and the dense
+    twin (full matrices, a spring k_H0 per wheel) agree to 1e-9 relative on a rough
+    short-wave track with the cars on the bridge, wheel loads included."""
+    b = BatchSimulator([Scenario(speed_kmh=80.0, run_in=3.0, n_cars=2, contact="linear",
+                                 band=(0.3, 80.0), short_wave="sato_rough", lim_tol=1e-12)])
+    b.reset(0, np.random.default_rng(3))
+    twin = DenseTwin(b)
+    currents = np.ones(b.n_motors)
+    act = np.zeros((2, b.n_actuators // 2))
+    act[0, 1] = 2e3
+    diff_q = diff_u = diff_P = scale_q = scale_u = scale_P = 0.0
+    col = b.schema.column("wheel_load", 0, 0, 0)
+    for _ in range(300):
+        out, _ = b.step(1, currents[None], act.reshape(1, -1))
+        twin.step(currents, act)
+        diff_q = max(diff_q, np.abs(b.state.q[0] - twin.q).max())
+        diff_u = max(diff_u, max(np.abs(b.state.u[0, c] - twin.u(c)).max() for c in range(2)))
+        scale_q = max(scale_q, np.abs(twin.q).max())
+        scale_u = max(scale_u, np.abs(twin.X[: -twin.n]).max())
+        got = out[0, 0, col:col + 16]
+        diff_P = max(diff_P, np.abs(got - twin.ct_P.ravel()).max())
+        scale_P = max(scale_P, np.abs(twin.ct_P).max())
+    assert b.state.status[0] == 0
+    assert out[0, 0, b.layout.x_front] > 3.0
+    assert diff_q < 1e-9 * scale_q
+    assert diff_u < 1e-9 * scale_u
+    assert diff_P < 1e-9 * scale_P
+
+
+def _wheel_load_deviation(contact: str, scale: float) -> np.ndarray:
+    """Wheel loads minus static of one car over a cosine dip of depth ``scale`` x 1 mm and
+    length 2 m at 60 km/h (a measured profile, so every contact sees the same track)."""
+    x = np.arange(-200.0, 300.0, 0.05)
+    dip = np.where(np.abs(x - 20.0) < 1.0, -0.5e-3 * (1 + np.cos(np.pi * (x - 20.0))), 0.0)
+    z = scale * dip
+    profile = MeasuredProfile(x, np.stack([z, 0.5 * z, 0 * x, 0 * x]))
+    sc = Scenario(speed_kmh=60.0, n_cars=1, contact=contact, irregularity=profile, taper=0.0,
+                  run_out=0.0)
+    res = Simulator(sc).run(seed=0)
+    P = res["wheel_load"].reshape(res.rows.shape[0], -1)
+    return P - P[0]
+
+
+def test_linear_is_the_first_order_of_the_hertz_contact():
+    """The Hertz contact's wheel-load response minus the linear one is second order in the
+    amplitude: halving the dip halves their relative difference (order 1.0 +- 0.15), and at
+    a 1 mm dip it is a few per cent."""
+    rel = []
+    for scale in (1.0, 0.5):
+        h, lin = _wheel_load_deviation("hertz", scale), _wheel_load_deviation("linear", scale)
+        rel.append(np.abs(h - lin).max() / np.abs(lin).max())
+    order = np.log2(rel[0] / rel[1])
+    assert 0.85 < order < 1.15, (rel, order)
+    assert 1e-3 < rel[0] < 0.1
+
+
+def test_linear_static_loads_and_tension_flag():
+    """A perfect track keeps every wheel at its static load (the equilibrium of the Hertz
+    car); a wheel whose linear spring goes into tension keeps it (no loss of contact in the
+    model) and is flagged in contact_loss."""
+    sim = Simulator(Scenario(n_cars=1, irregularity="none", contact="linear", run_in=20.0))
+    sim.reset(0)
+    view = sim.step(200)
+    P0 = sim.batch.contact_passages.P0[0].ravel()
+    np.testing.assert_allclose(view["wheel_load"][-1].ravel(), P0, rtol=1e-9)
+    assert not view["contact_loss"].any()
+    # a 20 mm step down: the linear wheel loads go below zero and stay finite
+    x = np.arange(-200.0, 300.0, 0.05)
+    z = np.where(x > 10.0, -20e-3, 0.0)
+    profile = MeasuredProfile(x, np.stack([z, z, 0 * x, 0 * x]))
+    sim = Simulator(Scenario(n_cars=1, irregularity=profile, contact="linear", taper=0.0,
+                             speed_kmh=40.0))
+    sim.reset(0)
+    view = sim.step(2500)
+    P = view["wheel_load"]
+    assert np.isfinite(P).all() and P.min() < 0.0
+    np.testing.assert_array_equal(view["contact_loss"] == 1.0, (P <= 0.0)[..., :, :])
+
+
+def test_linear_contact_through_the_entry_points(tmp_path):
+    """The registry's fourth contact works through Scenario, gym.make (single and vector),
+    the sweeps' parameter check, the CLI and the history file."""
+    from limenv.sweep.spec import check_value
+
+    assert "linear" in CONTACT_MODES and CONTACTS["linear"].name == "linear"
+    env = gym.make("LimBridge-v0", contact="linear", n_cars=1, n_modes=8)
+    env.reset(seed=1)
+    _, reward, *_ = env.step(np.zeros(env.action_space.shape, dtype=np.float32))
+    assert np.isfinite(reward)
+    env.close()
+    venv = gym.make_vec("LimBridge-v0", num_envs=2, vectorization_mode="vector_entry_point",
+                        contact="linear", n_cars=1, n_modes=8)
+    venv.reset(seed=1)
+    _, rewards, *_ = venv.step(np.zeros(venv.action_space.shape, dtype=np.float32))
+    assert np.isfinite(rewards).all()
+    venv.close()
+    assert check_value("parameters.contact", "contact", "linear") == "linear"
+    hist = tmp_path / "linear.csv"
+    cmd = [sys.executable, "-m", "limenv.cli", "simulate", "--contact", "linear", "--cars", "1",
+           "--modes", "8", "--speed", "80", "--json", "--history", str(hist)]
+    done = subprocess.run(cmd, capture_output=True, text=True, check=True)
+    summary = json.loads(done.stdout)
+    assert np.isfinite(summary["deck_vertical_displacement_mm"])
+    from limenv.sim.history import read_history
+
+    frame = read_history(hist)
+    assert any(name.startswith("contact_loss.") for name in frame.columns)
+
+
+def test_hertz_tolerance_of_the_linear_contact_is_not_needed():
+    """The linear contact converges with the LIM alone: a contact tolerance that the Hertz
+    contact could never meet changes nothing."""
+    rows = []
+    for tol in (1e-3, 1e-14):
+        sim = Simulator(Scenario(n_cars=1, contact="linear", run_in=5.0,
+                                 hertz=HertzContact(tol=tol)))
+        sim.reset(2)
+        view = sim.step(400)
+        assert view.status == 0
+        rows.append(view.rows)
+    np.testing.assert_array_equal(rows[0], rows[1])
+
+
+@pytest.mark.parametrize("contact", CONTACT_MODES)
+def test_every_registered_contact_builds_and_steps(contact):
+    """Every registry entry runs a short passage to its end state without a failure."""
+    sim = Simulator(Scenario(n_cars=1, contact=contact, run_in=3.0, speed_kmh=90.0))
+    sim.reset(1)
+    assert sim.step(300).status == 0
+
+
+@pytest.mark.parametrize("contact", ["rigid", "hertz", "creep"])
+def test_qp_series_keep_their_meaning_under_every_contact(contact):
+    """qp_flange is all of H on the flange-side wheel under every contact (recomputed here
+    from the H and P series), qp_wheel the per-wheel |Q| / P from wheel_lateral_force; where
+    the wheelsets follow the track the per-wheel force is H on the flange-side wheel, so the
+    two agree."""
+    from limenv.metrics import derailment_factor, wheel_derailment_factor
+
+    sim = Simulator(Scenario(n_cars=1, contact=contact, run_in=5.0, speed_kmh=80.0,
+                             irregularity="german_high"))
+    sim.reset(4)
+    view = sim.step(600)
+    H, P = view["lateral_force"], view["wheel_load"]
+    np.testing.assert_array_equal(view["qp_flange"],
+                                  derailment_factor(H, P[..., 0], P[..., 1], split="flange"))
+    per_wheel = wheel_derailment_factor(view["wheel_lateral_force"], P).max(axis=-1)
+    np.testing.assert_array_equal(view["qp_wheel"], per_wheel)
+    if contact == "creep":
+        assert np.abs(view["qp_wheel"] - view["qp_flange"]).max() > 1e-3
+    else:
+        np.testing.assert_array_equal(view["qp_wheel"], view["qp_flange"])
+
+
+def test_filtered_qp_is_the_per_wheel_index():
+    """On a perfect track each creep wheel carries a constant lateral force (the cone's
+    normal-force component less the spin creep force, about 1.2 % of its load), so the
+    filtered per-wheel index (DC gain 1, a 2 m mean of a constant) equals the raw one; the
+    wheelset's H, which the flange split would put on one wheel, is zero there."""
+    res = Simulator(Scenario(n_cars=1, contact="creep", irregularity="none",
+                             speed_kmh=60.0)).run(seed=0)
+    raw = res.extra_indices()["derailment_factor_wheel"]
+    filtered = res.filtered_indices()["derailment_factor_filtered"]
+    assert 0.005 < raw < 0.03
+    assert filtered == pytest.approx(raw, rel=1e-3)
+    assert res.paper_maxima()["derailment_factor"] < 1e-3 * raw
