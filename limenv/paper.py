@@ -19,18 +19,21 @@ import numpy as np
 from limenv.sim.config import DEFAULT_SPECTRUM, Scenario
 from limenv.sim.indices import FILTERED_OF
 from limenv.sim.passage import PAPER_TABLE, summary_row
+from limenv.sim.presets import PAPER_CASE
 from limenv.validation import in_range, integer, one_of
 
 LOADS = ("AW2", "AW0")  # the paper's columns: crush, tare
 # Ten irregularity samples: the paper's measured profile is one track, a spectrum is a family
 # of them, so each reproduced maximum is reported as the mean and range over these samples.
 PAPER_SEEDS = tuple(range(1, 11))
-# The paper case's track and contact (README "The paper's case"): the default spectrum over
-# 1-80 m with Sato's short waves from 0.1 m to 1 m on the elastic contact, chosen over these
-# ten seeds as the closest to the paper's Tables 2 and 3.
-PAPER_BAND = (0.1, 80.0)  # wavelength band [m]
-PAPER_SHORT_WAVE = "sato"  # short-wave component (limenv.track.shortwave)
-PAPER_CONTACT = "hertz"  # wheel-rail contact (limenv.vehicle.contact)
+# The paper case's track and contact (README "The paper's case"; the preset PAPER_CASE of
+# limenv.sim.presets): the default spectrum over 1-80 m with Sato's short waves from 0.1 m
+# to 1 m on the elastic contact, chosen over these ten seeds as the closest to the paper's
+# Tables 2 and 3.
+PAPER_PRESET = "paper_case"
+PAPER_BAND = PAPER_CASE.band  # wavelength band [m]
+PAPER_SHORT_WAVE = PAPER_CASE.short_wave  # short-wave component (limenv.track.shortwave)
+PAPER_CONTACT = PAPER_CASE.contact  # wheel-rail contact (limenv.vehicle.contact)
 
 
 @dataclass(frozen=True)
@@ -67,19 +70,21 @@ class PaperCase:
 
 def env_passage(speed_kmh: float, load: str, irregularity: str, seed: int,
                 keep_rows: bool = False, band=(1.0, 80.0), short_wave: str = "none",
-                contact: str = "rigid"):
-    """One passive passage through ``gym.make("LimBridge-v0")``; returns its summary row
-    (and the ``Results`` when ``keep_rows``)."""
+                contact: str = "rigid", preset: str = "training_task"):
+    """One passive passage through ``gym.make("LimBridge-v0", preset=preset)`` with the
+    given track and contact; returns its summary row, which names the preset (and the
+    ``Results`` when ``keep_rows``)."""
     import gymnasium as gym
 
     import limenv  # noqa: F401  (registers LimBridge-v0)
     from limenv.env.rollout import rollout
 
-    env = gym.make("LimBridge-v0", speed_kmh=speed_kmh, load=load, irregularity=irregularity,
-                   band=tuple(band), short_wave=short_wave, contact=contact)
+    env = gym.make("LimBridge-v0", preset=preset, speed_kmh=speed_kmh, load=load,
+                   irregularity=irregularity, band=tuple(band), short_wave=short_wave,
+                   contact=contact)
     results = rollout(env, None, seed).results
     env.close()
-    row = summary_row(results, seed)
+    row = summary_row(results, seed, preset=preset)
     return (row, results) if keep_rows else row
 
 
@@ -93,11 +98,11 @@ def _task(args):
     speed, load, irregularity, seed, band, short_wave, contact = passage
     if history_dir is None:
         return env_passage(speed, load, irregularity, seed, band=band, short_wave=short_wave,
-                           contact=contact)
+                           contact=contact, preset=PAPER_PRESET)
     row, results = env_passage(speed, load, irregularity, seed, keep_rows=True, band=band,
-                               short_wave=short_wave, contact=contact)
+                               short_wave=short_wave, contact=contact, preset=PAPER_PRESET)
     path = Path(history_dir) / history_name(speed, load, seed)
-    results.write_history(path, seed=seed)
+    results.write_history(path, seed=seed, preset=PAPER_PRESET)
     return row
 
 

@@ -1,15 +1,14 @@
 """The track options of the subcommands (``--irregularity``/``--spectrum``, ``--profile``,
-``--band``, ``--short-wave``, ``--contact``): declared once, so that each means the same,
-with the same choices and help, in every command that takes it."""
+``--band``, ``--short-wave``, ``--contact``): made from the scenario's field table
+(``limenv.cli._scenario``), so that each means the same, with the same choices and help,
+in every command that takes it."""
 
 from __future__ import annotations
 
 import argparse
 
+from limenv.cli._scenario import scenario_option
 from limenv.sim.config import DEFAULT_BAND, DEFAULT_SPECTRUM
-from limenv.track import SPECTRUM_NAMES
-from limenv.track.shortwave import SHORT_WAVE_NAMES
-from limenv.vehicle.contact import CONTACT_MODES
 
 
 def _numbers(values) -> str:
@@ -34,23 +33,14 @@ def add_track_arguments(parser: argparse.ArgumentParser, *, spectrum: str = "--i
     ``--contact`` (the scenario's ``short_wave`` and ``contact``), None for no such option.
     """
     shown = DEFAULT_SPECTRUM if spectrum_default is None else spectrum_default
-    parser.add_argument(spectrum, default=spectrum_default, choices=SPECTRUM_NAMES,
-                        help=f"irregularity spectrum (default {shown})")
+    scenario_option(parser, "irregularity", flag=spectrum, default=spectrum_default,
+                    default_text=f"default {shown}")
     if profile is not None:
         parser.add_argument("--profile", metavar="PATH.csv", default=None, help=profile)
     band_default = (f"default: {_numbers(DEFAULT_BAND)} for a spectrum, a profile unfiltered"
                     if band is None else f"default {_numbers(band)}")
-    parser.add_argument("--band", type=float, nargs=2, default=band,
-                        metavar=("LAMBDA_MIN", "LAMBDA_MAX"),
-                        help=f"irregularity wavelength band in m ({band_default})")
+    scenario_option(parser, "band", default=band, default_text=band_default)
     if short_wave is not None:
-        parser.add_argument("--short-wave", default=short_wave, choices=SHORT_WAVE_NAMES,
-                            help=f"short-wave irregularity below 1 m, with the contact-patch "
-                                 f"filter (default {short_wave}; needs --band LAMBDA_MIN "
-                                 f"below 1, e.g. 0.1)")
+        scenario_option(parser, "short_wave", default=short_wave)
     if contact is not None:
-        parser.add_argument("--contact", default=contact, choices=CONTACT_MODES,
-                            help=f"wheel-rail contact: rigid (paper Eq. 12), hertz (free "
-                                 f"wheelsets on Hertz springs over the rail and its pads) or "
-                                 f"creep (hertz with wheelsets guided by creep, gravity and "
-                                 f"flange forces) (default {contact})")
+        scenario_option(parser, "contact", default=contact)

@@ -10,6 +10,7 @@ from limenv.paper import (
     LOADS,
     PAPER_BAND,
     PAPER_CONTACT,
+    PAPER_PRESET,
     PAPER_SEEDS,
     PAPER_SHORT_WAVE,
     PaperCase,
@@ -85,7 +86,7 @@ def run(args) -> int:
     if not args.no_figures or args.rerun:
         _, history = env_passage(design, case.loads[0], case.irregularity, case.seeds[0],
                                  keep_rows=True, band=case.band, short_wave=case.short_wave,
-                                 contact=case.contact)
+                                 contact=case.contact, preset=PAPER_PRESET)
     if not args.no_figures:
         try:
             paths += write_figures(rows, history, out_dir)
@@ -97,11 +98,13 @@ def run(args) -> int:
         record_results(history, args.rerun)
         paths.append(args.rerun)
     if args.json:
-        print_json({"table": tab, "files": [str(p) for p in paths]})
+        print_json({"preset": PAPER_PRESET, "contact": case.contact, "table": tab,
+                    "files": [str(p) for p in paths]})
         return 0
     print(f"\nLIM train on the 3-span bridge, irregularity {case.irregularity} (seeds "
           f"{_seeds_text(case.seeds)}), band {case.band[0]:g}-{case.band[1]:g} m, short waves "
-          f"{case.short_wave}, contact {case.contact}, speeds {case.speeds_kmh[0]:g}-"
+          f"{case.short_wave}, contact {case.contact} (preset {PAPER_PRESET}), speeds "
+          f"{case.speeds_kmh[0]:g}-"
           f"{case.speeds_kmh[-1]:g} km/h, "
           "maxima over the speeds:")
     print(format_table(tab))

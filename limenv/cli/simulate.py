@@ -3,31 +3,25 @@
 from __future__ import annotations
 
 from limenv.cli._output import print_json
-from limenv.cli._track import add_track_arguments
-from limenv.sim.config import DEFAULT_SPECTRUM
+from limenv.cli._scenario import add_scenario_arguments, scenario_arguments
 from limenv.sim.passage import PAPER_TABLE, run_passage, scenario_from, summary_row
-from limenv.vehicle import LOAD_CASES
+from limenv.sim.presets import PRESETS
 
 
 def register(subparsers) -> None:
     p = subparsers.add_parser("simulate", help="one passage of the train, its maxima",
                               description="Simulate one passive passage of the train over "
                                           "the bridge and print its maxima and indices.")
-    p.add_argument("--speed", type=float, default=70.0, help="train speed in km/h (default 70)")
-    p.add_argument("--load", default="AW2", choices=LOAD_CASES, help="load case (default AW2)")
-    add_track_arguments(p, spectrum_default=None, band=None,
-                        profile="measured irregularity profile (CSV, see "
-                                "limenv.track.profile) instead of a spectrum; seeds do not "
-                                "change it")
+    add_scenario_arguments(p)  # --preset and one option per scenario field
+    p.add_argument("--profile", metavar="PATH.csv", default=None,
+                   help="measured irregularity profile (CSV, see limenv.track.profile) "
+                        "instead of a spectrum; seeds do not change it")
+    p.add_argument("--modes", type=int, default=None,
+                   help="bridge modes: the first N of the structure (default: the preset's, "
+                        "40; at least 4, the first vertical one); modes without amplitude on "
+                        "the track line are dropped (31 of 40 remain; `limenv bridge` lists "
+                        "them)")
     p.add_argument("--seed", type=int, default=1, help="irregularity seed (default 1)")
-    p.add_argument("--cars", type=int, default=4, help="cars in the train (default 4)")
-    p.add_argument("--modes", type=int, default=40,
-                   help="bridge modes: the first N of the structure (default 40, at least 4, "
-                        "the first vertical one); modes without amplitude on the track line "
-                        "are dropped (31 of 40 remain; `limenv bridge` lists them)")
-    p.add_argument("--dt", type=float, default=1e-3, help="time step in s (default 0.001)")
-    p.add_argument("--run-in", type=float, default=None, help="run-in length in m")
-    p.add_argument("--run-out", type=float, default=None, help="run-out length in m")
     p.add_argument("--rerun", metavar="PATH", default=None,
                    help="also write a rerun recording of the passage to PATH")
     p.add_argument("--history", metavar="PATH", default=None,
@@ -41,18 +35,16 @@ def register(subparsers) -> None:
 
 
 def scenario_of(args):
+    """The scenario of the options: the preset's, with the fields the options give."""
     if args.profile is not None and args.irregularity is not None:
         raise ValueError("give --irregularity (a spectrum) or --profile (a file), not both")
-    irregularity = args.profile or args.irregularity or DEFAULT_SPECTRUM
-    fields = dict(speed_kmh=args.speed, load=args.load, irregularity=irregularity,
-                  n_cars=args.cars, n_modes=args.modes, dt=args.dt,
-                  band=None if args.band is None else tuple(args.band),
-                  short_wave=args.short_wave, contact=args.contact)
-    if args.run_in is not None:
-        fields["run_in"] = args.run_in
-    if args.run_out is not None:
-        fields["run_out"] = args.run_out
-    return scenario_from(**fields)
+    base = PRESETS[args.preset]
+    fields = scenario_arguments(args, base)
+    if args.profile is not None:
+        fields["irregularity"] = args.profile
+    if args.modes is not None:
+        fields["n_modes"] = args.modes
+    return scenario_from(base, **fields)
 
 
 def run(args) -> int:
@@ -65,9 +57,10 @@ def run(args) -> int:
     elif args.history_rate is not None:
         raise ValueError("--history-rate needs --history PATH")
     results = run_passage(scenario, args.seed)
-    row = summary_row(results, args.seed)
+    row = summary_row(results, args.seed, preset=args.preset)
     if args.history:
-        results.write_history(args.history, rate_hz=args.history_rate, seed=args.seed)
+        results.write_history(args.history, rate_hz=args.history_rate, seed=args.seed,
+                              preset=args.preset)
         row["history"] = args.history
     if args.rerun:
         from limenv.logging import record_results
@@ -81,7 +74,7 @@ def run(args) -> int:
     print(f"passage at {scenario.speed_kmh:g} km/h, {scenario.load}, {scenario.n_cars} cars, "
           f"irregularity {_irregularity_text(scenario, args.seed)}, band "
           f"{_band_text(scenario)}, short waves {scenario.short_wave}, "
-          f"contact {scenario.contact}, "
+          f"contact {scenario.contact}, preset {args.preset}, "
           f"{scenario.bridge.n_modes} modes ({len(results.passage.kept_mode_numbers)} on the "
           f"track line), dt {scenario.dt:g} s")
     print(f"{'quantity':40s} {'raw':>10s} {'filtered':>10s} {'paper max':>10s} "

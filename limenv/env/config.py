@@ -18,34 +18,43 @@ import numpy as np
 
 from limenv import validation as v
 from limenv.env.realism import check_interface, check_randomization
-from limenv.sim.config import FIELD_CHECKS, Scenario, check_load, check_speed_kmh
+from limenv.sim.config import (
+    FIELD_CHECKS,
+    FIELD_SPECS,
+    Scenario,
+    check_load,
+    check_speed_kmh,
+)
+from limenv.sim.presets import (  # noqa: F401  (ACTUATOR_TAU: the env's, re-exported)
+    ACTUATOR_TAU,
+    PRESETS,
+    TRAINING_TASK,
+    check_preset,
+)
 from limenv.vehicle import LOAD_CASES
 
 CONTROL_MODES = ("suspension", "motor", "both")
 OBSERVATION_MODES = ("sensors", "full")
 MAX_SUBSTEPS = 10_000  # physics steps per control step (the step's row buffer holds them)
 MAX_WEIGHT = 1e6  # reward weights above it could overflow a passage's return
-ACTUATOR_TAU = 0.01  # first-order lag of the env's actuators [s] (a Scenario's default: none)
+CONTACT = TRAINING_TASK.contact  # the env's wheel-rail contact: its reward and costs use Q/P
+# and dP/P, which the elastic contact bounds (the rigid contact of paper Eq. 12 lets dP/P
+# follow the band edge) and the creep contact takes from the wheels' own forces (with
+# 'hertz' and 'rigid' the lateral force is the primary springs' on a wheelset that follows
+# the track)
 
-CONTACT = "creep"  # the env's wheel-rail contact: its reward and costs use Q/P and dP/P, which
-# the elastic contact bounds (the rigid contact of paper Eq. 12 lets dP/P follow the band
-# edge) and the creep contact takes from the wheels' own forces (with 'hertz' and 'rigid' the
-# lateral force is the primary springs' on a wheelset that follows the track)
+DEFAULT_PRESET = "training_task"  # the passage of the default environment
+DEFAULT_SCENARIO = PRESETS[DEFAULT_PRESET]
 
-# The passage of the default environment: the paper's (Scenario's defaults) on the creep
-# contact, actuators lagged
-DEFAULT_SCENARIO = Scenario(actuator_tau=ACTUATOR_TAU, contact=CONTACT)
-
-# Keyword arguments of the environment that set a field of its scenario: keyword -> field.
-# ``n_modes`` sets ``bridge.n_modes``; ``speed_kmh`` and ``load`` also take ranges sampled
-# at each reset (the scenario holds the lowest speed and the first load case).
-SCENARIO_KEYWORDS = {
-    "sim_dt": "dt", "irregularity": "irregularity", "band": "band",
-    "short_wave": "short_wave", "contact_patch_length": "contact_patch_length",
-    "contact": "contact", "n_cars": "n_cars", "run_in": "run_in", "run_out": "run_out",
-    "taper": "taper", "actuator_tau": "actuator_tau", "bridge": "bridge", "vehicle": "vehicle",
-    "hertz": "hertz", "creep": "creep",
-}
+# Fields of the scenario the environment takes as its own keywords: sampled at each reset,
+# ``speed_kmh`` from a range and ``load`` from a sequence (the scenario holds the lowest
+# speed and the first load case)
+SAMPLED_FIELDS = ("speed_kmh", "load")
+# Keyword arguments of the environment that set a field of its scenario: keyword -> field,
+# every field's keyword (``FieldSpec.env_keyword``) but the sampled ones. ``n_modes`` sets
+# ``bridge.n_modes``.
+SCENARIO_KEYWORDS = {spec.env_keyword: name for name, spec in FIELD_SPECS.items()
+                     if name not in SAMPLED_FIELDS}
 
 
 def _is_scalar(value) -> bool:
@@ -113,12 +122,14 @@ class EnvConfig:
     take the scenario's fields as flat keyword arguments (``from_kwargs``).
     """
 
+    preset: str = DEFAULT_PRESET  # the named scenario the passage starts from (PRESETS)
     control: str = "suspension"  # 'suspension', 'motor' or 'both'
     observation: str = "sensors"  # 'sensors' or 'full'
     ctrl_dt: float = 0.01  # control step [s]; ctrl_dt / scenario.dt an integer
     speed_kmh: float | tuple[float, float] | None = None  # speed [km/h] or sampled range
     load: str | tuple[str, ...] | None = None  # load case or cases sampled per episode
-    scenario: Scenario = DEFAULT_SCENARIO  # the passage: train, track, bridge, time step
+    scenario: Scenario | None = None  # the passage (None: the preset's): train, track,
+    # bridge, time step
     max_vertical_force: float = 10.0e3  # vertical actuator force at |action| = 1 [N]
     max_lateral_force: float = 5.0e3  # lateral actuator force at |action| = 1 [N]
     current_delta: float = 0.2  # motor current factor I/I0 = 1 + current_delta * action [-]
@@ -148,8 +159,11 @@ class EnvConfig:
     damping_tolerance: float = 0.0  # relative half-width of the suspension damping draws
 
     def __post_init__(self) -> None:
-        # numpy scalars, lists -> plain values; the scenario at the lowest speed and the
-        # first load case
+        # numpy scalars, lists -> plain values; the scenario (the preset's unless given) at
+        # the lowest speed and the first load case
+        object.__setattr__(self, "preset", check_preset("preset", self.preset))
+        if self.scenario is None:
+            object.__setattr__(self, "scenario", PRESETS[self.preset])
         for name, value in self._checked().items():
             object.__setattr__(self, name, value)
         lo, case = self.speed_range[0], self.load_cases[0]
@@ -162,7 +176,8 @@ class EnvConfig:
         """The configuration of an environment's flat keyword arguments (``KEYWORDS``: the
         fields of ``EnvConfig`` but ``scenario``, and ``SCENARIO_KEYWORDS`` and
         ``n_modes`` for the scenario's fields, checked by the scenario's own checks under
-        the keyword's name); an unknown keyword is a ``ValueError`` that names it and lists
+        the keyword's name; the scenario starts from the preset ``preset``, whose fields
+        the given ones replace); an unknown keyword is a ``ValueError`` that names it and lists
         the accepted ones (``others``: the environment's own arguments, such as
         ``render_mode``)."""
         unknown = [k for k in kwargs if k not in KEYWORDS]
@@ -170,16 +185,17 @@ class EnvConfig:
             raise ValueError(f"unknown keyword argument {', '.join(map(repr, unknown))}; "
                              f"accepted: {', '.join((*others, *KEYWORDS))}")
         own = {k: kwargs[k] for k in _OWN_FIELDS if k in kwargs}
+        base = PRESETS[check_preset("preset", own.setdefault("preset", DEFAULT_PRESET))]
         passage = {name: FIELD_CHECKS[name](key, kwargs[key])
                    for key, name in SCENARIO_KEYWORDS.items() if key in kwargs}
         if kwargs.get("n_modes") is not None:
-            bridge = passage.get("bridge", DEFAULT_SCENARIO.bridge)
+            bridge = passage.get("bridge", base.bridge)
             passage["bridge"] = replace(bridge, n_modes=kwargs["n_modes"])  # checks it
         if "speed_kmh" in own:
             passage["speed_kmh"] = check_speed_range("speed_kmh", own["speed_kmh"])[0]
         if "load" in own:
             passage["load"] = check_load_cases("load", own["load"])[0]
-        return cls(scenario=replace(DEFAULT_SCENARIO, **passage), **own)
+        return cls(scenario=replace(base, **passage), **own)
 
     def keyword_arguments(self) -> dict:
         """The flat keyword arguments of this configuration (``KEYWORDS``, in that order):
@@ -202,6 +218,7 @@ class EnvConfig:
 
     def _checked(self) -> dict:
         """Every checked field as the plain Python value it is kept as."""
+        check_preset("preset", self.preset)
         if not isinstance(self.scenario, Scenario):
             raise v.ArgumentTypeError(f"scenario must be a Scenario, "
                                       f"got {type(self.scenario).__name__}")

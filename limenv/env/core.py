@@ -93,7 +93,10 @@ class LimBridgeEnv(Env):
     solved every ``sim_dt`` by ``limenv.sim``. The agent acts every ``ctrl_dt`` through
     active secondary suspension actuators, the motor currents, or both, to keep the ride
     comfortable and the wheel-rail and motor-plate contact safe. With zero action the
-    environment is the passive solver, bit for bit.
+    environment is the passive solver, bit for bit. The passage starts from the preset
+    ``training_task`` (the 'creep' wheel-rail contact, actuators lagged 0.01 s) unless
+    the ``preset`` keyword names another; ``env.unwrapped.preset`` and
+    ``env.unwrapped.contact`` say which runs.
 
     ## Action space
     ``Box(-1, 1, (n,), float32)``; finite values outside [-1, 1] are clipped (counted in
@@ -278,6 +281,14 @@ class LimBridgeEnv(Env):
         Args:
             render_mode: None (default), 'rgb_array' (``render()`` returns a side view)
                 or 'rerun' (episodes recorded under ``$LIMENV_RERUN_DIR``).
+            preset: the named scenario the passage starts from, whose fields the
+                keywords below replace (``limenv.sim.presets.PRESETS``):
+                'training_task' (default; the paper's train and bridge on the 'creep'
+                contact, actuators lagged 0.01 s), 'paper_case' (the paper's Tables 2
+                and 3: 'hertz' contact, band 0.1-80 m, Sato's short waves) or
+                'paper_literal' (``limenv.sim.Scenario()``: the rigid contact of paper
+                Eq. 12, no actuator lag). The defaults below are 'training_task''s;
+                ``env.unwrapped.preset`` and ``env.unwrapped.contact`` name what runs.
             control: 'suspension' (default; active secondary actuators), 'motor' (motor
                 currents) or 'both'.
             observation: 'sensors' (default; accelerations, strokes, gaps, actuator
@@ -323,6 +334,10 @@ class LimBridgeEnv(Env):
                 taper in [0, 1e4]).
             actuator_tau: first-order lag of the secondary actuators [s], >= 0,
                 default 0.01.
+            lim_tol: LIM force fixed-point tolerance, relative to the design force, in
+                (0, 1e-3], default 1e-7.
+            plate_follows_track: the reaction plate shares the rails' irregularity,
+                default True (see README).
             max_vertical_force: vertical actuator force at ``|action| = 1`` [N], > 0,
                 default 10e3.
             max_lateral_force: lateral actuator force at ``|action| = 1`` [N], > 0,
@@ -410,6 +425,16 @@ class LimBridgeEnv(Env):
     def dt(self) -> float:
         """Control step [s]."""
         return self.config.ctrl_dt
+
+    @property
+    def preset(self) -> str:
+        """The preset the passage starts from (``limenv.sim.presets.PRESETS``)."""
+        return self.config.preset
+
+    @property
+    def contact(self) -> str:
+        """The wheel-rail contact of the passage ('rigid', 'hertz', 'creep')."""
+        return self.config.scenario.contact
 
     @property
     def batch(self):

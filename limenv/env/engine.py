@@ -30,9 +30,8 @@ from limenv.env.randomize import VehicleRandomizer
 from limenv.env.reward import DPP_FAILURE, TERM_CAP, TERMS, StepEvaluator, limit_step_cost
 from limenv.env.trace import make_trace
 from limenv.sim import BatchSimulator
-from limenv.sim.config import check_band
+from limenv.sim.config import check_band, passage_steps
 from limenv.sim.kernel import STATUS_OK, step_batch_parallel
-from limenv.sim.simulator import passage_distance
 from limenv.track.source import resolve_irregularity
 
 RESET_OPTIONS = ("speed_kmh", "load", "irregularity", "band")
@@ -88,7 +87,7 @@ class PassageBatch:
         self.base = cfg.scenario
         if cfg.speed_range[1] != cfg.speed_range[0]:  # a profile covers the fastest passage
             replace(cfg.scenario, speed_kmh=cfg.speed_range[1])
-        self._distance = passage_distance(self.base)
+        self._distance = self.base.passage_distance()
         # before the cars are built: on creep contacts they are built for the speed
         self.check_passage(cfg.speed_range[0], "speed_kmh")
         self.sim = BatchSimulator([self.base] * n, parallel=parallel)
@@ -187,7 +186,7 @@ class PassageBatch:
 
     def passage_steps(self, speed_kmh: float) -> int:
         """Physics steps of a passage at ``speed_kmh`` (``BatchSimulator.n_steps``)."""
-        return int(math.ceil(self.passage_distance / (speed_kmh / 3.6) / self.base.dt - 1e-9))
+        return passage_steps(self.passage_distance, speed_kmh / 3.6, self.base.dt)
 
     def check_passage(self, speed_kmh: float, name: str) -> None:
         """Refuse a passage at ``speed_kmh`` (the value of argument ``name``) of more than

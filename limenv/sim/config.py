@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import MISSING, dataclass, field, fields, replace
 
 import numpy as np
 
@@ -36,6 +36,14 @@ MAX_LIM_TOL = 1e-3  # loosest LIM fixed-point tolerance accepted [-]
 DEFAULT_BAND = (1.0, 80.0)  # wavelength band of the spectral samples when band is None [m]
 TRACK_GRID_STEP = 0.05  # wheelset irregularity table spacing for band[0] >= 0.3 m [m]
 TRACK_GRID_POINTS_PER_WAVELENGTH = 6  # finer tables keep this many points per band[0] [-]
+
+
+def passage_steps(distance: float, speed: float, dt: float) -> int:
+    """Physics steps of a passage whose front axle travels ``distance`` [m] at ``speed``
+    [m/s] in steps of ``dt`` [s]: the last step ends at or past the distance. The one
+    passage length of the package (``Scenario.n_steps``, ``BatchSimulator.n_steps``, the
+    environment's episodes)."""
+    return int(math.ceil(distance / speed / dt - 1e-9))
 
 
 # -- the checks of the scenario's fields ---------------------------------------------------
@@ -89,28 +97,67 @@ def _instance_of(cls: type) -> Callable[[str, object], object]:
     return check
 
 
-# The check of every field of ``Scenario`` (the cross-field checks are ``Scenario.validate``'s)
-FIELD_CHECKS: dict[str, Callable[[str, object], object]] = {
-    "speed_kmh": check_speed_kmh,
-    "load": check_load,
-    "n_cars": lambda name, value: v.integer(name, value, 1, MAX_CARS),
-    "irregularity": resolve_irregularity,
-    "band": check_band,
-    "short_wave": lambda name, value: str(v.one_of(name, value, SHORT_WAVE_NAMES)),
-    "contact_patch_length": lambda name, value: v.in_range(name, value, 0.0, MAX_PATCH_LENGTH),
-    "run_in": check_run_length,
-    "run_out": check_run_length,
-    "taper": check_run_length,
-    "dt": check_dt,
-    "actuator_tau": v.non_negative,
-    "lim_tol": lambda name, value: v.in_range(name, value, 0.0, MAX_LIM_TOL, lo_open=True),
-    "plate_follows_track": _flag,
-    "contact": lambda name, value: str(check_contact(name, value)),
-    "hertz": _instance_of(HertzContact),
-    "creep": _instance_of(CreepContact),
-    "bridge": _instance_of(BridgeConfig),
-    "vehicle": _instance_of(VehicleConfig),
-}
+def _contact_modes() -> tuple[str, ...]:
+    from limenv.vehicle.contact import CONTACT_MODES
+
+    return tuple(CONTACT_MODES)
+
+
+# -- what the configuration knows of each field --------------------------------------------
+
+KINDS = ("number", "integer", "name", "flag", "band", "config")
+
+
+@dataclass(frozen=True)
+class FieldSpec:
+    """Everything the configuration knows of one ``Scenario`` field, declared once beside
+    it (``dataclasses.field(metadata={"spec": ...})``): the check, the kind and unit of the
+    value, the help text, the name that sets it in each entry point and whether every
+    passage of a batch shares it. ``FIELD_CHECKS``, the environment's scenario keywords,
+    ``SHARED_FIELDS``, the sweep keys and the options of ``limenv simulate`` are made
+    from these.
+
+    ``kind``: 'number', 'integer', 'name' (a string, with ``choices`` when they are a
+    fixed set), 'flag' (True/False), 'band' (a (shortest, longest) pair or None) or
+    'config' (a nested configuration dataclass, set field by field: ``KEY=VALUE`` on
+    the command line, ``<sweep><KEY>`` in a sweep file).
+    """
+
+    check: Callable[[str, object], object]
+    kind: str
+    unit: str  # unit of the value ('-': dimensionless; '': a name, a flag or a config)
+    help: str
+    env: str = ""  # keyword of LimBridge-v0 ('': the field's name)
+    cli: str = ""  # option of ``limenv simulate`` ('': --field-name)
+    sweep: str | None = None  # sweep key (None: the field's name); of a config, the prefix
+    # of its sub-keys (None: '<field>.')
+    shared: bool = False  # every passage of a batch shares it (``SHARED_FIELDS``)
+    choices: Callable[[], tuple[str, ...]] | None = None  # the accepted names ('name')
+    name: str = ""  # the field (filled in from the dataclass)
+
+    @property
+    def env_keyword(self) -> str:
+        return self.env or self.name
+
+    @property
+    def cli_flag(self) -> str:
+        return self.cli or "--" + self.name.replace("_", "-")
+
+    @property
+    def sweep_key(self) -> str:
+        """The sweep key of a scalar field, or the prefix of a config's sub-keys."""
+        if self.sweep is not None:
+            return self.sweep
+        return f"{self.name}." if self.kind == "config" else self.name
+
+
+def _field(spec: FieldSpec, default=MISSING, factory=MISSING):
+    if spec.kind not in KINDS:
+        raise ValueError(f"kind must be one of {KINDS}, got {spec.kind!r}")
+    return field(default=default, default_factory=factory, metadata={"spec": spec})
+
+
+_KM_H, _M, _S = "km/h", "m", "s"
 
 
 @dataclass(frozen=True)
@@ -141,27 +188,72 @@ class Scenario:
     with the data of ``creep``; limenv.vehicle.creep_car).
     """
 
-    speed_kmh: float = 70.0  # train speed [km/h] (paper design speed)
-    load: str = "AW2"  # load case 'AW0' (tare) or 'AW2' (crush)
-    n_cars: int = 4  # cars in the train (paper Sec. 3.1)
-    irregularity: str | MeasuredProfile = DEFAULT_SPECTRUM  # spectrum name, 'none' or profile
-    band: tuple[float, float] | None = None  # wavelength band [m]; None: 1-80 m for a
-    # spectrum, a profile unfiltered
-    short_wave: str = "none"  # short-wave component added below 1 m ('none', 'sato', ...)
-    contact_patch_length: float = CONTACT_PATCH_LENGTH  # 2a of the patch filter [m]
-    run_in: float = 60.0  # front axle distance before the bridge at t = 0 [m]
-    run_out: float = 20.0  # last axle distance past the bridge at the end [m]
-    taper: float = 20.0  # irregularity fade-in length [m]
-    dt: float = 1e-3  # physics time step [s] (paper Sec. 3.3)
-    actuator_tau: float = 0.0  # first-order lag of the active actuators [s] (0 = none)
-    lim_tol: float = LIM_TOL  # LIM fixed-point tolerance, relative to the design force
-    plate_follows_track: bool = True  # reaction plate shares the rails' profile (see README)
-    contact: str = "rigid"  # wheel-rail contact 'rigid' (paper Eq. 12), 'hertz' or 'creep'
-    hertz: HertzContact = field(default_factory=HertzContact)  # normal contact data ('hertz',
-    # 'creep')
-    creep: CreepContact = field(default_factory=CreepContact)  # tangential data ('creep')
-    bridge: BridgeConfig = field(default_factory=BridgeConfig)
-    vehicle: VehicleConfig = field(default_factory=VehicleConfig)
+    speed_kmh: float = _field(FieldSpec(
+        check_speed_kmh, "number", _KM_H, "train speed (paper design speed 70)", cli="--speed"),
+        70.0)
+    load: str = _field(FieldSpec(
+        check_load, "name", "", "load case 'AW0' (tare) or 'AW2' (crush)",
+        choices=lambda: tuple(LOAD_CASES)), "AW2")
+    n_cars: int = _field(FieldSpec(
+        lambda name, value: v.integer(name, value, 1, MAX_CARS), "integer", "-",
+        f"cars in the train, 1-{MAX_CARS} (paper Sec. 3.1: 4)", cli="--cars", shared=True), 4)
+    irregularity: str | MeasuredProfile = _field(FieldSpec(
+        resolve_irregularity, "name", "",
+        "irregularity: a spectrum name ('none': a perfect track) or a measured profile "
+        "(MeasuredProfile or the path of a profile CSV)"), DEFAULT_SPECTRUM)
+    band: tuple[float, float] | None = _field(FieldSpec(
+        check_band, "band", _M, "irregularity wavelength band (shortest, longest); None: "
+        "1-80 m for a spectrum, a measured profile unfiltered"), None)
+    short_wave: str = _field(FieldSpec(
+        lambda name, value: str(v.one_of(name, value, SHORT_WAVE_NAMES)), "name", "",
+        "short-wave component added below 1 m, with the contact-patch filter ('none', "
+        "'sato', ...; needs band[0] below 1 m)", choices=lambda: tuple(SHORT_WAVE_NAMES)),
+        "none")
+    contact_patch_length: float = _field(FieldSpec(
+        lambda name, value: v.in_range(name, value, 0.0, MAX_PATCH_LENGTH), "number", _M,
+        f"length 2a of the contact-patch filter of the short waves, 0-{MAX_PATCH_LENGTH:g}"),
+        CONTACT_PATCH_LENGTH)
+    run_in: float = _field(FieldSpec(
+        check_run_length, "number", _M, "front axle distance before the bridge at t = 0",
+        shared=True), 60.0)
+    run_out: float = _field(FieldSpec(
+        check_run_length, "number", _M, "last axle distance past the bridge at the end",
+        shared=True), 20.0)
+    taper: float = _field(FieldSpec(
+        check_run_length, "number", _M, "irregularity fade-in length", shared=True), 20.0)
+    dt: float = _field(FieldSpec(
+        check_dt, "number", _S, f"physics time step, {MIN_DT:g}-{MAX_DT:g} (paper Sec. 3.3: "
+        "0.001)", env="sim_dt", shared=True), 1e-3)
+    actuator_tau: float = _field(FieldSpec(
+        v.non_negative, "number", _S, "first-order lag of the active actuators (0: none)",
+        shared=True), 0.0)
+    lim_tol: float = _field(FieldSpec(
+        lambda name, value: v.in_range(name, value, 0.0, MAX_LIM_TOL, lo_open=True), "number",
+        "-", f"LIM fixed-point tolerance relative to the design force, in (0, {MAX_LIM_TOL:g}]",
+        shared=True), LIM_TOL)
+    plate_follows_track: bool = _field(FieldSpec(
+        _flag, "flag", "", "the reaction plate shares the rails' profile (see README)",
+        shared=True), True)
+    contact: str = _field(FieldSpec(
+        lambda name, value: str(check_contact(name, value)), "name", "",
+        "wheel-rail contact: 'rigid' (paper Eq. 12), 'hertz' (free wheelsets on Hertz "
+        "springs over the rail and its pads) or 'creep' ('hertz' with the wheelsets guided "
+        "by creep, gravity and flange forces)", shared=True, choices=_contact_modes), "rigid")
+    hertz: HertzContact = _field(FieldSpec(
+        _instance_of(HertzContact), "config", "",
+        "normal contact and track layer data of 'hertz' and 'creep' (HertzContact)",
+        shared=True), factory=HertzContact)
+    creep: CreepContact = _field(FieldSpec(
+        _instance_of(CreepContact), "config", "",
+        "tangential contact data of 'creep' (CreepContact)", shared=True),
+        factory=CreepContact)
+    bridge: BridgeConfig = _field(FieldSpec(
+        _instance_of(BridgeConfig), "config", "", "the bridge (BridgeConfig)", sweep="",
+        shared=True), factory=BridgeConfig)
+    vehicle: VehicleConfig = _field(FieldSpec(
+        _instance_of(VehicleConfig), "config", "",
+        "the car (VehicleConfig; its LIM model vehicle.lim is shared by a batch)"),
+        factory=VehicleConfig)
 
     def __post_init__(self) -> None:
         # numpy scalars, Fractions, lists -> plain values; a profile path is read once,
@@ -222,16 +314,21 @@ class Scenario:
         return self.irregularity if self.profile is None else self.profile.name
 
     def axle_span(self) -> float:
-        """Front to rear axle of the train [m]."""
+        """Front to rear axle of the train [m]: ``n_cars - 1`` car lengths and the spread of
+        one car's wheelset and motor interfaces (``CarModel.iface_offset``'s)."""
         veh = self.vehicle
-        reach = max(abs(x) for x in (*veh.axle_offsets(), *veh.bogie_offsets()))
-        return (self.n_cars - 1) * veh.length + 2.0 * reach
+        offsets = (*veh.axle_offsets(), *veh.bogie_offsets())
+        return float((self.n_cars - 1) * veh.length + max(offsets) - min(offsets))
+
+    def passage_distance(self) -> float:
+        """Distance the front axle travels in the passage [m]: run-in, bridge, the train's
+        axle span, run-out (until the last axle is ``run_out`` past the bridge)."""
+        bridge_length = self.bridge.n_spans * self.bridge.span_length
+        return self.run_in + bridge_length + self.axle_span() + self.run_out
 
     def n_steps(self) -> int:
-        """Physics steps of the passage: until the last axle is ``run_out`` past the bridge."""
-        bridge_length = self.bridge.n_spans * self.bridge.span_length
-        distance = self.run_in + bridge_length + self.axle_span() + self.run_out
-        return int(math.ceil(distance / self.speed / self.dt - 1e-9))
+        """Physics steps of the passage (``passage_steps`` of ``passage_distance``)."""
+        return passage_steps(self.passage_distance(), self.speed, self.dt)
 
     def profile_range(self) -> tuple[float, float]:
         """The stretch of track [m] a measured profile must cover for this passage.
@@ -266,3 +363,11 @@ class Scenario:
     def speed(self) -> float:
         """Train speed [m/s]."""
         return self.speed_kmh / 3.6
+
+
+# Every field's spec, in declaration order, and the check of each (the cross-field checks
+# are ``Scenario.validate``'s)
+FIELD_SPECS: dict[str, FieldSpec] = {f.name: replace(f.metadata["spec"], name=f.name)
+                                     for f in fields(Scenario)}
+FIELD_CHECKS: dict[str, Callable[[str, object], object]] = {
+    name: spec.check for name, spec in FIELD_SPECS.items()}

@@ -5,7 +5,8 @@ scalar of ``limenv.sim.outputs.OutputSchema.columns`` (``<signal>.<labels> [unit
 its own description:
 
 - Parquet: the schema's key-value metadata ``limenv.history`` holds JSON with the scenario
-  and, per column, its signal, unit and meaning; each field also has ``unit`` and
+  (every field of it, nested configurations as dicts), the preset it started from, the
+  package version and, per column, its signal, unit and meaning; each field also has ``unit`` and
   ``meaning`` metadata. Values are the solver's float64 numbers, bit for bit.
 - CSV: ``#`` comment lines first (``# limenv.history: <JSON>`` with the same content, then
   one ``# <column>: <meaning>`` line per column), then the header and the rows, printed with
@@ -15,6 +16,7 @@ its own description:
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
 import math
 import os
@@ -22,6 +24,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from limenv.sim.config import FIELD_SPECS
 
 FORMAT = "limenv passage history 1"
 METADATA_KEY = "limenv.history"
@@ -71,8 +75,47 @@ def history_stride(dt: float, rate_hz: float | None) -> int:
     return int(stride)
 
 
-def history_metadata(results, stride: int = 1, seed: int | None = None) -> dict[str, Any]:
-    """What a history file says about itself (JSON-able)."""
+def package_version() -> str | None:
+    """The installed limenv's version (None when the package runs uninstalled)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("limenv")
+    except PackageNotFoundError:
+        return None
+
+
+def _plain(value: Any) -> Any:
+    """``value`` as JSON values: dataclasses as dicts, tuples and arrays as lists."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return {f.name: _plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
+    if isinstance(value, dict):
+        return {str(k): _plain(x) for k, x in value.items()}
+    if isinstance(value, tuple | list):
+        return [_plain(x) for x in value]
+    if isinstance(value, np.ndarray):
+        return _plain(value.tolist())
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def scenario_fields(s) -> dict[str, Any]:
+    """Every field of scenario ``s`` by its name, as JSON values (nested configurations as
+    dicts; a measured profile by its file name, its hash is ``profile_sha256``)."""
+    out = {name: _plain(getattr(s, name)) for name in FIELD_SPECS}
+    out["irregularity"] = s.irregularity_label
+    return out
+
+
+def history_metadata(results, stride: int = 1, seed: int | None = None,
+                     preset: str | None = None) -> dict[str, Any]:
+    """What a history file says about itself (JSON-able): the scenario, every field of it
+    (``scenario["fields"]``, units in ``scenario["units"]``), the preset it started from
+    (``preset``; None: the preset the scenario equals, if any), the package version, the
+    status and the columns."""
+    from limenv.sim.presets import preset_of
+
     s = results.scenario
     profile = s.profile
     scenario = {
@@ -84,11 +127,17 @@ def history_metadata(results, stride: int = 1, seed: int | None = None) -> dict[
         "run_in_m": s.run_in, "run_out_m": s.run_out, "taper_m": s.taper, "dt_s": s.dt,
         "n_spans": s.bridge.n_spans, "n_modes": s.bridge.n_modes,
         "actuator_tau_s": s.actuator_tau, "plate_follows_track": s.plate_follows_track,
+        "contact": s.contact, "short_wave": s.short_wave,
+        "contact_patch_length_m": s.contact_patch_length,
+        "fields": scenario_fields(s),
+        "units": {name: spec.unit for name, spec in FIELD_SPECS.items()},
     }
     from limenv.sim.simulator import STATUS_TEXT
 
     return {
-        "format": FORMAT, "scenario": scenario, "status": STATUS_TEXT.get(results.status, "?"),
+        "format": FORMAT, "limenv_version": package_version(),
+        "preset": preset if preset is not None else preset_of(s),
+        "scenario": scenario, "status": STATUS_TEXT.get(results.status, "?"),
         "rows": "every physics step" if stride == 1 else f"every {stride}th physics step",
         "sample_interval_s": s.dt * stride,
         "axes": "x in running direction (x = 0 at the first abutment), y to the left, z up",
@@ -104,7 +153,7 @@ def history_arrays(results, stride: int = 1) -> dict[str, np.ndarray]:
 
 
 def write_history(results, path, *, rate_hz: float | None = None, seed: int | None = None,
-                  csv_digits: int = CSV_DIGITS) -> Path:
+                  preset: str | None = None, csv_digits: int = CSV_DIGITS) -> Path:
     """Write the passage's history to ``path`` (.csv: CSV, else Parquet); returns the path.
 
     Written to a temporary file next to ``path`` and renamed, so a failed write leaves no
@@ -112,7 +161,7 @@ def write_history(results, path, *, rate_hz: float | None = None, seed: int | No
     """
     path = check_history_path(path)
     stride = history_stride(results.scenario.dt, rate_hz)
-    meta = history_metadata(results, stride, seed)
+    meta = history_metadata(results, stride, seed, preset)
     data = history_arrays(results, stride)
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     try:

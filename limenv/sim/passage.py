@@ -40,20 +40,22 @@ def run_passage(scenario: Scenario, seed: int | None) -> Results:
     return Simulator(scenario).run(seed=seed)
 
 
-def summary_row(results: Results, seed: int | None) -> dict[str, Any]:
+def summary_row(results: Results, seed: int | None,
+                preset: str | None = None) -> dict[str, Any]:
     """Scenario parameters, the paper's maxima and the comfort/safety indices, flat.
 
     A measured profile is recorded by its file name (``irregularity``) and content hash
     (``profile_sha256``); its ``seed`` is None, as seeds do not change it. ``stopped`` is
     None for a complete passage, else why it stopped (its maxima are then over the part
     that ran; NaN for quantities taken on the bridge when the train never reached it).
+    ``preset``, when given, is the preset the scenario started from (``limenv.sim.presets``).
     """
     s = results.scenario
     profile = s.profile
     row: dict[str, Any] = {
         "speed_kmh": s.speed_kmh, "load": s.load, "n_cars": s.n_cars,
         "irregularity": s.irregularity_label, "short_wave": s.short_wave,
-        "contact": s.contact,
+        "contact": s.contact, **({} if preset is None else {"preset": preset}),
         "seed": seed if profile is None else None,
         "n_modes": s.bridge.n_modes, "n_spans": s.bridge.n_spans, "dt": s.dt,
         "stopped": None if results.status == STATUS_OK else STATUS_TEXT[results.status],

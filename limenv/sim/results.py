@@ -109,12 +109,12 @@ class Results:
         return frame
 
     def write_history(self, path, *, rate_hz: float | None = None,
-                      seed: int | None = None):
+                      seed: int | None = None, preset: str | None = None):
         """Write the time histories to ``path`` (Parquet, or CSV for .csv); see
         ``limenv.sim.history``."""
         from limenv.sim.history import write_history
 
-        return write_history(self, path, rate_hz=rate_hz, seed=seed)
+        return write_history(self, path, rate_hz=rate_hz, seed=seed, preset=preset)
 
     def on_bridge(self) -> np.ndarray:
         """Steps during which some axle of the train is on the bridge."""

@@ -23,7 +23,7 @@ from limenv.sim.assembly import (
     initial_state,
     workspace_for,
 )
-from limenv.sim.config import Scenario
+from limenv.sim.config import FIELD_SPECS, Scenario, passage_steps
 from limenv.sim.indices import deck_cutoffs_hz
 from limenv.sim.outputs import OutputSchema
 from limenv.sim.results import PassageConstants, Results, StepView
@@ -41,9 +41,9 @@ STATUS_TEXT = {
 }
 
 
-# Scenario fields every passage of a batch shares (the compiled arrays depend on them).
-SHARED_FIELDS = ("bridge", "n_cars", "dt", "run_in", "run_out", "taper", "lim", "actuator_tau",
-                 "lim_tol", "plate_follows_track", "contact", "hertz", "creep")  # 'lim' is Scenario.vehicle.lim
+# Scenario fields every passage of a batch shares (the compiled arrays depend on them):
+# those their spec marks shared, and the vehicle's LIM model ('lim' is Scenario.vehicle.lim)
+SHARED_FIELDS = (*(name for name, spec in FIELD_SPECS.items() if spec.shared), "lim")
 
 
 def _check_shared(scenario: Scenario, base: Scenario, label: str) -> None:
@@ -78,20 +78,6 @@ def _car(cfg, load, contact="rigid", hertz=None, creep=None, speed=None, dt=None
     if contact == "hertz":
         return build_hertz_car(cfg, load, hertz)
     return build_car(cfg, load)
-
-
-def _axle_span(n_cars: int, car_length: float, iface_offset: np.ndarray) -> float:
-    """Distance from the train's front axle to its last one [m]."""
-    return float((n_cars - 1) * car_length + np.max(iface_offset) - np.min(iface_offset))
-
-
-def passage_distance(s: Scenario) -> float:
-    """Distance the front axle travels in a passage of ``s`` [m] (run-in, bridge, the
-    train's axle span, run-out; ``BatchSimulator.n_steps``'s), without building the
-    passage's cars."""
-    car = _car(s.vehicle, s.load)  # the interface offsets of every contact mode's car
-    span = _axle_span(s.n_cars, s.vehicle.length, car.iface_offset)
-    return s.run_in + _bridge(s.bridge).length + span + s.run_out
 
 
 def _car_of(s: Scenario):
@@ -145,7 +131,8 @@ class BatchSimulator:
         car_length = base.vehicle.length
         self.front_offset = float(np.max(self.car.iface_offset))  # front axle ahead of centre
         self.car_offsets = -self.front_offset - car_length * np.arange(base.n_cars)
-        self.train_axle_span = _axle_span(base.n_cars, car_length, self.car.iface_offset)
+        self.train_axle_span = base.axle_span()  # the car's interface offsets' spread
+        self.passage_distance = base.passage_distance()  # run-in, run-out: shared
         self.x_front0 = -base.run_in
         # irregularity table spacing [m]: fine enough for every passage's band
         self.irr_dx = min(s.track_grid_step for s in scenarios)
@@ -215,8 +202,7 @@ class BatchSimulator:
     def n_steps(self, b: int = 0) -> int:
         """Physics steps of the whole passage of simulation ``b``."""
         s = self.scenarios[b]
-        distance = s.run_in + self.bridge.length + self.train_axle_span + s.run_out
-        return int(math.ceil(distance / s.speed / s.dt - 1e-9))
+        return passage_steps(self.passage_distance, s.speed, s.dt)
 
     def irregularity_table(self, scenario: Scenario, rng: np.random.Generator) -> np.ndarray:
         """Wheelset irregularity table, faded in: a new sample drawn from ``rng``, or the

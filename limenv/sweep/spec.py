@@ -5,6 +5,7 @@ A sweep file is YAML (or the same mapping in Python)::
     name: paper_grid              # names the default output file <name>.parquet
     design: grid                  # 'grid' (every combination) or 'random'
     seeds: [1, 2, 3]              # irregularity seeds, or {start: 1, count: 3}
+    preset: paper_literal         # optional (default); the named scenario the keys change
     controller: passive           # optional; or sweep it under parameters
     parameters:                   # swept keys: grid -> non-empty lists of values
       speed_kmh: [50, 70, 90]
@@ -19,13 +20,18 @@ each parameter is then a list (uniform choice), ``{choice: [...]}``,
 ``{uniform: [lo, hi]}`` (numbers) or ``{integers: [lo, hi]}`` (integers, both ends
 included). Every point runs with every seed.
 
-Keys are the scalar fields of :class:`limenv.sim.Scenario` (``speed_kmh``, ``load``,
-``n_cars``, ``irregularity``, ``band``, ``short_wave``, ``contact``, ``run_in``, ``run_out``, ``taper``,
-``dt``, ...; ``irregularity`` is a spectrum name or the path of a measured profile CSV,
-relative to the current directory, e.g. ``irregularity: [track/up.csv, track/down.csv]``),
-the scalar fields of :class:`limenv.bridge.BridgeConfig` (``n_spans``, ``n_modes``,
-``span_length``, ``damping_ratio``, ...) and ``controller``. Everything is checked,
-and every scenario built, before any passage runs; errors name the key.
+Keys (``PARAMETER_KEYS``, made from ``limenv.sim.config.FIELD_SPECS``) are the scalar
+fields of :class:`limenv.sim.Scenario` (``speed_kmh``, ``load``, ``n_cars``,
+``irregularity``, ``band``, ``short_wave``, ``contact``, ``run_in``, ``run_out``,
+``taper``, ``dt``, ``lim_tol``, ``plate_follows_track``, ...; ``irregularity`` is a
+spectrum name or the path of a measured profile CSV, relative to the current directory,
+e.g. ``irregularity: [track/up.csv, track/down.csv]``), the scalar fields of
+:class:`limenv.bridge.BridgeConfig` (``n_spans``, ``n_modes``, ``span_length``,
+``damping_ratio``, ...), those of the other nested configurations under their field's name
+(``hertz.wheel_radius``, ``creep.friction``, ``vehicle.car_body_mass``, ...),
+``preset`` (``limenv.sim.presets.PRESETS``: the scenario the other keys change, default
+``paper_literal``) and ``controller``. Everything is checked, and every scenario built,
+before any passage runs; errors name the key.
 """
 
 from __future__ import annotations
@@ -38,36 +44,51 @@ from typing import Any
 import numpy as np
 
 from limenv import validation as v
-from limenv.bridge import BridgeConfig
-from limenv.sim.config import Scenario
+from limenv.sim.config import FIELD_SPECS, Scenario
 from limenv.sim.passage import scenario_from
+from limenv.sim.presets import DEFAULT_PRESET, PRESET_NAMES, PRESETS
 from limenv.sweep.controllers import resolve_controller
 from limenv.sweep.task import Task, row_key
-from limenv.track.shortwave import SHORT_WAVE_NAMES
 from limenv.track.source import resolve_irregularity
-from limenv.vehicle import LOAD_CASES
-from limenv.vehicle.contact import CONTACT_MODES
 
 DESIGNS = ("grid", "random")
-TOP_KEYS = ("name", "description", "design", "seeds", "controller", "parameters", "fixed",
-            "samples", "random_seed", "out")
+TOP_KEYS = ("name", "description", "design", "seeds", "preset", "controller", "parameters",
+            "fixed", "samples", "random_seed", "out")
 RANDOM_RULES = ("choice", "uniform", "integers")
 
 
 def _scalar_fields(cls) -> dict[str, type]:
-    """Field name -> type of the default, for the fields a sweep may set."""
+    """Field name -> type of the default, for the fields of a config a sweep may set."""
     out = {}
     for f in fields(cls):
         default = f.default if f.default is not MISSING else None
-        if isinstance(default, bool | int | float | str | tuple):
+        if isinstance(default, bool | int | float | str):
             out[f.name] = type(default)
     return out
 
 
-SCENARIO_KEYS = {**_scalar_fields(Scenario), "band": tuple}  # band's default is None
-BRIDGE_KEYS = {k: t for k, t in _scalar_fields(BridgeConfig).items() if k not in SCENARIO_KEYS}
-PARAMETER_KEYS = {**SCENARIO_KEYS, **BRIDGE_KEYS, "controller": str}
-CHOICES = {"load": LOAD_CASES, "short_wave": SHORT_WAVE_NAMES, "contact": CONTACT_MODES}
+# The type of a sweep value per kind of scenario field (limenv.sim.config.FieldSpec)
+_KIND_TYPES = {"number": float, "integer": int, "name": str, "flag": bool, "band": tuple}
+# Scenario fields of a scalar kind: key -> field and key -> type (FieldSpec.sweep_key)
+SCENARIO_FIELDS = {spec.sweep_key: name for name, spec in FIELD_SPECS.items()
+                   if spec.kind != "config"}
+SCENARIO_KEYS = {key: _KIND_TYPES[FIELD_SPECS[name].kind]
+                 for key, name in SCENARIO_FIELDS.items()}
+# The scalar sub-fields of the nested configs (bridge, vehicle, hertz, creep): key ->
+# (config field, sub-field), under the config's prefix (FieldSpec.sweep_key: '' for the
+# bridge, whose keys are flat: n_modes, n_spans, ...; 'hertz.' for the others: hertz.
+# wheel_radius, ...)
+CONFIG_FIELDS = {f"{spec.sweep_key}{sub}": (name, sub)
+                 for name, spec in FIELD_SPECS.items() if spec.kind == "config"
+                 for sub in _scalar_fields(type(getattr(Scenario(), name)))
+                 if f"{spec.sweep_key}{sub}" not in SCENARIO_FIELDS}
+CONFIG_KEYS = {key: _scalar_fields(type(getattr(Scenario(), name)))[sub]
+               for key, (name, sub) in CONFIG_FIELDS.items()}
+BRIDGE_KEYS = {k: CONFIG_KEYS[k] for k, (name, _sub) in CONFIG_FIELDS.items()
+               if name == "bridge"}
+PARAMETER_KEYS = {**SCENARIO_KEYS, **CONFIG_KEYS, "controller": str, "preset": str}
+CHOICES = {**{spec.sweep_key: spec.choices() for spec in FIELD_SPECS.values()
+              if spec.choices is not None}, "preset": PRESET_NAMES}
 
 
 def check_value(where: str, key: str, value: Any) -> Any:
@@ -112,10 +133,18 @@ def _check_key(section: str, key: Any) -> None:
 
 
 def build_scenario(params: dict[str, Any]) -> Scenario:
-    """The scenario of one design point (scenario and bridge keys; not 'controller')."""
-    bridge_fields = {k: params[k] for k in params if k in BRIDGE_KEYS}
-    scenario_fields = {k: params[k] for k in params if k in SCENARIO_KEYS}
-    return scenario_from(bridge=replace(BridgeConfig(), **bridge_fields), **scenario_fields)
+    """The scenario of one design point (scenario and config keys from the preset
+    ``params['preset']``, default ``DEFAULT_PRESET``; not 'controller')."""
+    base = PRESETS[params.get("preset", DEFAULT_PRESET)]
+    scenario_fields = {SCENARIO_FIELDS[k]: params[k] for k in params if k in SCENARIO_FIELDS}
+    configs: dict[str, dict[str, Any]] = {}
+    for key in params:
+        if key in CONFIG_FIELDS:
+            name, sub = CONFIG_FIELDS[key]
+            configs.setdefault(name, {})[sub] = params[key]
+    for name, subs in configs.items():
+        scenario_fields[name] = replace(getattr(base, name), **subs)
+    return scenario_from(base, **scenario_fields)
 
 
 @dataclass(frozen=True)
@@ -244,15 +273,19 @@ def parse_sweep(data: Any, *, name: str = "sweep") -> SweepSpec:
             _check_key(section, key)
     if not parameters:
         raise ValueError("parameters is empty: a sweep needs at least one swept key")
-    both = sorted(set(parameters) & (set(fixed) | ({"controller"} if "controller" in data
-                                                    else set())))
+    top = {k for k in ("controller", "preset") if k in data}
+    both = sorted(set(parameters) & (set(fixed) | top))
     if both:
         raise ValueError(f"{both[0]!r} is both swept (parameters) and fixed")
-    if "controller" in fixed and "controller" in data:
-        raise ValueError("controller is given both at the top level and under fixed")
+    clash = sorted(top & set(fixed))
+    if clash:
+        raise ValueError(f"{clash[0]} is given both at the top level and under fixed")
     base = {k: check_value(f"fixed.{k}", k, x) for k, x in fixed.items()}
     base.setdefault("controller", check_value("controller", "controller",
                                               data.get("controller", "passive")))
+    if "preset" not in parameters:  # every row names the preset it starts from
+        base.setdefault("preset", check_value("preset", "preset",
+                                              data.get("preset", DEFAULT_PRESET)))
 
     if design == "grid":
         for key in ("samples", "random_seed"):

@@ -1,0 +1,60 @@
+"""Named scenarios: the defaults each entry point starts from, by name.
+
+Every entry point runs one of these, and says which (``--json``, the history metadata, the
+environment's ``preset`` and card); the given fields then replace the preset's:
+
+- ``paper_literal`` (``PAPER_LITERAL``, ``Scenario()``): the paper's model as written, the
+  rigid wheel-rail contact of its Eq. 12 and no actuator lag. The default of
+  ``limenv simulate``, the sweeps and ``Simulator``.
+- ``paper_case`` (``PAPER_CASE``): the reproduction of the paper's Tables 2 and 3 (README
+  "The paper's case"): the default spectrum over 0.1-80 m with Sato's short waves on the
+  elastic (Hertz) contact, chosen over ten seeds as the closest to the paper's tables; run
+  through the environment, so its actuators are lagged as the environment's. ``limenv
+  paper``.
+- ``training_task`` (``TRAINING_TASK``): the environment's passage: the paper's train and
+  bridge on the creep contact (its reward and costs use Q/P and dP/P, which the creep
+  contact takes from the wheels' own forces and bounds), actuators lagged by
+  ``ACTUATOR_TAU``. The default of ``gym.make("LimBridge-v0")``.
+"""
+
+from __future__ import annotations
+
+from limenv.sim.config import Scenario
+
+ACTUATOR_TAU = 0.01  # first-order lag of the environment's actuators [s]
+
+PAPER_LITERAL = Scenario()
+PAPER_CASE = Scenario(actuator_tau=ACTUATOR_TAU, contact="hertz", band=(0.1, 80.0),
+                      short_wave="sato")
+TRAINING_TASK = Scenario(actuator_tau=ACTUATOR_TAU, contact="creep")
+
+PRESETS: dict[str, Scenario] = {"paper_literal": PAPER_LITERAL, "paper_case": PAPER_CASE,
+                                "training_task": TRAINING_TASK}
+PRESET_NAMES = tuple(PRESETS)
+DEFAULT_PRESET = "paper_literal"  # Scenario()'s own defaults
+
+
+def check_preset(name: str, value) -> str:
+    """A preset name of ``PRESETS``; ValueError (TypeError for a non-string) naming the
+    parameter ``name`` and the accepted names."""
+    from limenv import validation as v
+
+    if not isinstance(value, str):
+        raise v.ArgumentTypeError(f"{name} must be a preset name, one of "
+                                  f"{', '.join(PRESET_NAMES)}; got {value!r}")
+    if value not in PRESETS:
+        raise ValueError(f"{name} must be one of {', '.join(PRESET_NAMES)}, got {value!r}")
+    return value
+
+
+def preset_scenario(preset: str = DEFAULT_PRESET, **fields) -> Scenario:
+    """The scenario of preset ``preset`` with the given fields replaced (checked by the
+    scenario; ``n_modes`` goes to the bridge)."""
+    from limenv.sim.passage import scenario_from
+
+    return scenario_from(PRESETS[check_preset("preset", preset)], **fields)
+
+
+def preset_of(scenario: Scenario) -> str | None:
+    """The name of the preset ``scenario`` equals in every field, None if none."""
+    return next((name for name, s in PRESETS.items() if s == scenario), None)
