@@ -34,7 +34,8 @@ def test_each_command_has_its_track_options_with_its_defaults():
     parse = build_parser().parse_args
     sim = parse(["simulate"])
     assert (sim.irregularity, sim.profile, sim.band, sim.short_wave, sim.contact) == (
-        None, None, None, "none", "rigid")  # None: the scenario's spectrum and band
+        None, None, None, None, None)  # None: the preset's (--preset, paper_literal)
+    assert sim.preset == "paper_literal"
     paper = parse(["paper"])
     assert (paper.irregularity, tuple(paper.band), paper.short_wave, paper.contact) == (
         "china_ballastless", PAPER_BAND, PAPER_SHORT_WAVE, PAPER_CONTACT)

@@ -34,7 +34,6 @@ from limenv.sim.presets import (
     PAPER_CASE,
     PAPER_LITERAL,
     PRESET_NAMES,
-    PRESETS,
     TRAINING_TASK,
     preset_scenario,
 )
@@ -44,10 +43,11 @@ from limenv.vehicle import VehicleConfig
 from limenv.vehicle.contact import HertzContact
 from limenv.vehicle.guidance import CreepContact
 
-# one value per field, valid together and unlike every preset's
+# one value per field, valid together and unlike the default presets' (of the solver and the
+# environment)
 SAMPLES = {
     "speed_kmh": 55.0, "load": "AW0", "n_cars": 2, "irregularity": "fra6",
-    "band": (0.5, 60.0), "short_wave": "sato", "contact_patch_length": 0.02,
+    "band": (0.5, 60.0), "short_wave": "sato_rough", "contact_patch_length": 0.02,
     "run_in": 30.0, "run_out": 10.0, "taper": 5.0, "dt": 5e-4, "actuator_tau": 0.02,
     "lim_tol": 1e-6, "plate_follows_track": False, "contact": "hertz",
     "hertz": HertzContact(wheel_radius=0.4), "creep": CreepContact(friction=0.2),
@@ -63,10 +63,10 @@ def _changed(config) -> dict:
             if getattr(config, f.name) != getattr(default, f.name)}
 
 
-def test_the_samples_name_every_field_away_from_every_preset():
+def test_the_samples_name_every_field_away_from_the_default_presets():
     assert set(SAMPLES) == {f.name for f in dataclasses.fields(Scenario)} == set(FIELD_SPECS)
     for name, value in SAMPLES.items():
-        assert all(getattr(p, name) != value for p in PRESETS.values()), name
+        assert value not in (getattr(PAPER_LITERAL, name), getattr(TRAINING_TASK, name)), name
 
 
 def test_every_field_is_reachable_from_the_environment_keywords():
@@ -170,10 +170,10 @@ def test_a_bad_keyword_names_it_and_lists_the_accepted_ones():
         EnvConfig.from_kwargs({"lim_tool": 1e-6})
     for name in ("preset", "lim_tol", "plate_follows_track", "sim_dt", "contact"):
         assert name in str(err.value)
-    with pytest.raises(ValueError, match=r"^preset must be one of paper_literal, paper_case, "
-                                         r"training_task, got 'paper'"):
+    with pytest.raises(ValueError, match=r"^preset must be one of 'paper_literal', "
+                                         r"'paper_case', 'training_task'; got 'paper'"):
         EnvConfig.from_kwargs({"preset": "paper"})
-    with pytest.raises(ValueError, match=r"preset must be one of .*, got 'paper'"):
+    with pytest.raises(ValueError, match=r"preset must be one of .*; got 'paper'"):
         parse_sweep({"seeds": [1], "preset": "paper", "parameters": {"speed_kmh": [70.0]}})
     with pytest.raises(ValueError, match=r"unknown key 'hertz.radius'; known keys: .*"
                                          r"hertz.wheel_radius"):

@@ -15,7 +15,7 @@ def test_env_passage_equals_simulator_to_the_last_bit():
     env_row, env_res = env_passage(80.0, "AW0", "fra6", 4, keep_rows=True)
     sim_res = Simulator(Scenario(speed_kmh=80.0, load="AW0", irregularity="fra6")).run(seed=4)
     assert (env_res.rows == sim_res.rows).all()
-    assert env_row == summary_row(sim_res, 4)
+    assert env_row == summary_row(sim_res, 4, preset="training_task")  # gym.make's preset
 
 
 def test_table_takes_the_maximum_over_speeds():

@@ -42,9 +42,7 @@ def check_preset(name: str, value) -> str:
     if not isinstance(value, str):
         raise v.ArgumentTypeError(f"{name} must be a preset name, one of "
                                   f"{', '.join(PRESET_NAMES)}; got {value!r}")
-    if value not in PRESETS:
-        raise ValueError(f"{name} must be one of {', '.join(PRESET_NAMES)}, got {value!r}")
-    return value
+    return str(v.one_of(name, value, PRESET_NAMES))
 
 
 def preset_scenario(preset: str = DEFAULT_PRESET, **fields) -> Scenario:
