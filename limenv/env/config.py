@@ -119,7 +119,9 @@ class EnvConfig:
     ``load`` is a load case or a sequence of them sampled uniformly at each reset; None
     (either): the scenario's. The scenario then holds the lowest speed and the first load
     case (the passage of a reset without options, before any sampling). The environments
-    take the scenario's fields as flat keyword arguments (``from_kwargs``).
+    take the scenario's fields as flat keyword arguments (``from_kwargs``). ``preset``
+    names the scenario the passage starts from (``limenv.sim.presets.PRESETS``; default
+    'training_task'); ``scenario`` None is the preset's.
     """
 
     preset: str = DEFAULT_PRESET  # the named scenario the passage starts from (PRESETS)
