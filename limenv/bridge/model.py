@@ -21,9 +21,10 @@ from functools import cache, lru_cache
 
 import numpy as np
 import scipy.linalg
-import scipy.optimize
 import scipy.sparse
 
+from limenv._blas import single_threaded_blas
+from limenv.bridge import cache as disk
 from limenv.bridge.config import BridgeConfig
 from limenv.bridge.fem import BeamProperties, FrameAssembler
 from limenv.bridge.section import SectionProperties, box_girder_properties, pier_properties
@@ -173,10 +174,29 @@ def _freeze(*arrays: np.ndarray) -> None:
         a.setflags(write=False)
 
 
-def _solve_modes(K: np.ndarray, M: np.ndarray, n_modes: int) -> tuple[np.ndarray, np.ndarray]:
-    """Lowest n_modes of K phi = w^2 M phi, mass-normalized (eigh normalizes to M)."""
-    w2, phi = scipy.linalg.eigh(K, M)  # all pairs (divide and conquer, accurate to round-off)
-    w2, phi = w2[:n_modes], phi[:, :n_modes]
+def _eigenpairs(K: np.ndarray, M: np.ndarray, n_modes: int) -> dict[str, np.ndarray]:
+    """Lowest n_modes eigenvalues and eigenvectors of K phi = w^2 M phi (eigh normalizes
+    them to M), with one BLAS thread."""
+    with single_threaded_blas():
+        w2, phi = scipy.linalg.eigh(K, M)  # all pairs (divide and conquer, to round-off)
+    return {"w2": w2[:n_modes], "phi": phi[:, :n_modes]}
+
+
+def _cached_eigenpairs(K: np.ndarray, M: np.ndarray, n_modes: int) -> dict[str, np.ndarray]:
+    """``_eigenpairs`` through the disk cache, keyed on the bytes of K and M."""
+    layout = f"{K.shape} {M.shape} {K.dtype} {M.dtype} {n_modes}"
+    key = disk.entry_key("modes", layout, np.ascontiguousarray(K).tobytes(),
+                         np.ascontiguousarray(M).tobytes())
+    return disk.load_or_compute("modes", key, ("w2", "phi"),
+                                lambda: _eigenpairs(K, M, n_modes))
+
+
+def _solve_modes(K: np.ndarray, M: np.ndarray, n_modes: int, *,
+                 cached: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """Lowest n_modes of K phi = w^2 M phi, mass-normalized (eigh normalizes to M);
+    ``cached``: through the disk cache (``limenv.bridge.cache``)."""
+    pairs = (_cached_eigenpairs if cached else _eigenpairs)(K, M, n_modes)
+    w2, phi = pairs["w2"], pairs["phi"]
     # a sign convention makes the shapes reproducible: largest entry positive
     signs = np.sign(phi[np.argmax(np.abs(phi), axis=0), np.arange(phi.shape[1])])
     return np.sqrt(np.clip(w2, 0.0, None)), phi * signs
@@ -328,6 +348,20 @@ def calibrate(cfg: BridgeConfig) -> tuple[float, float]:
 
 @lru_cache(maxsize=32)
 def _calibrate(cfg: BridgeConfig) -> tuple[float, float]:
+    """``_solve_calibration`` through the disk cache, keyed on ``repr(cfg)``."""
+
+    def solve() -> dict[str, np.ndarray]:
+        with single_threaded_blas():
+            E, width = _solve_calibration(cfg)
+        return {"girder_elastic_modulus": np.array(E), "pier_width": np.array(width)}
+
+    names = ("girder_elastic_modulus", "pier_width")
+    out = disk.load_or_compute("calibration", disk.entry_key("calibration", repr(cfg)), names,
+                               solve)
+    return float(out[names[0]]), float(out[names[1]])
+
+
+def _solve_calibration(cfg: BridgeConfig) -> tuple[float, float]:
     """Girder E [Pa] and pier width [m] meeting the first vertical and lateral targets.
 
     Scaling estimates (f ~ sqrt(E) for the girder bending, f ~ width^1.5 for the
@@ -335,6 +369,7 @@ def _calibrate(cfg: BridgeConfig) -> tuple[float, float]:
     other held, alternated until both frequencies are within 1e-7 relative (the
     knobs interact only weakly; eigenvalue round-off is about 1e-9).
     """
+    import scipy.optimize  # here: a warm process reads the calibration from the disk cache
     sec = box_girder_properties(cfg.section)
     f_v, f_l = cfg.target_vertical_hz, cfg.target_lateral_hz
 
@@ -442,7 +477,7 @@ def build_bridge(cfg: BridgeConfig | None = None) -> BridgeModel:
     else:
         E, width = cfg.girder_elastic_modulus, cfg.pier.width
     frame = _assemble(cfg, sec, E, width)
-    omega, phi = _solve_modes(frame.K, frame.M, cfg.n_modes)
+    omega, phi = _solve_modes(frame.K, frame.M, cfg.n_modes, cached=True)
     fractions = _fractions(frame, phi)
     labels = _labels(fractions)
     if "vertical" not in labels:
