@@ -17,19 +17,32 @@ import sys
 SIGPIPE_STATUS = 141  # 128 + SIGPIPE (13): the exit status of a tool ended by a closed pipe
 
 
-def build_parser() -> argparse.ArgumentParser:
+def command_names() -> list[str]:
+    """The subcommands (the public modules of this package), sorted."""
+    return sorted(m.name for m in pkgutil.iter_modules(__path__) if not m.name.startswith("_"))
+
+
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The parser of every subcommand, or of ``only`` (a subcommand's name): then only its
+    module is imported, which keeps the start of ``limenv COMMAND`` short."""
     parser = argparse.ArgumentParser(
         prog="limenv",
         description="LIM metro train / elevated bridge simulator (LimBridge-v0).",
     )
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
-    for info in sorted(pkgutil.iter_modules(__path__), key=lambda m: m.name):
-        if info.name.startswith("_"):
-            continue
-        module = importlib.import_module(f"{__name__}.{info.name}")
-        module.register(sub)
+    for name in command_names():
+        if only is None or name == only:
+            importlib.import_module(f"{__name__}.{name}").register(sub)
     return parser
+
+
+def _command_of(argv: list[str]) -> str | None:
+    """The subcommand ``argv`` names, if its first word is one (else None: the whole
+    parser answers, for ``--help`` and for errors)."""
+    if argv and argv[0] in command_names():
+        return argv[0]
+    return None
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -44,7 +57,8 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _dispatch(argv: list[str] | None) -> int:
-    args = build_parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = build_parser(_command_of(argv)).parse_args(argv)
     try:
         return int(args.func(args) or 0)
     except ValueError as exc:  # configuration errors: one clear line, no traceback

@@ -34,7 +34,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import signal
 
 from limenv.validation import integer, positive
 
@@ -43,6 +42,13 @@ QP_WINDOW_M = 2.0  # EN 14363 sliding mean of Y/Q over the track [m]
 CARBODY_BAND_HZ = (0.4, 10.0)  # EN 14363 car-body acceleration band [Hz]
 DECK_MIN_CUTOFF_HZ = 30.0  # EN 1990 A2.4.4.2.1(4) lower bound of the deck band [Hz]
 FILTER_ORDER = 4  # Butterworth low-pass design order per pass (G = 1/(1 + (t/tc)^8)) [-]
+
+
+def _scipy_signal():
+    """``scipy.signal``, imported at the first filter (its import takes 0.5-1 s)."""
+    from scipy import signal
+
+    return signal
 
 
 def _signal(x) -> np.ndarray:
@@ -66,14 +72,14 @@ def _run(sos: np.ndarray, x: np.ndarray) -> np.ndarray:
     # sosfiltfilt needs a record longer than its edge padding: shorter ones are padded
     # as far as they allow (odd extension keeps a constant a constant).
     pad = min(3 * (2 * sos.shape[0] + 1), x.shape[-1] - 1)
-    return signal.sosfiltfilt(sos, x, axis=-1, padlen=pad)
+    return _scipy_signal().sosfiltfilt(sos, x, axis=-1, padlen=pad)
 
 
 def lowpass(x, dt: float, cutoff_hz: float, order: int = FILTER_ORDER) -> np.ndarray:
     """Zero-phase Butterworth low-pass of ``x`` sampled every ``dt`` [s] (gain in the
     module docstring: 1 at DC, 1/2 at ``cutoff_hz``)."""
     x = _signal(x)
-    sos = signal.butter(integer("order", order, 1, 8), _nyquist_fraction("cutoff_hz",
+    sos = _scipy_signal().butter(integer("order", order, 1, 8), _nyquist_fraction("cutoff_hz",
                         cutoff_hz, dt), btype="lowpass", output="sos")
     return _run(sos, x)
 
@@ -90,7 +96,7 @@ def bandpass(x, dt: float, low_hz: float, high_hz: float,
     hi = _nyquist_fraction("high_hz", high_hz, dt)
     if not lo < hi:
         raise ValueError(f"need low_hz < high_hz, got {low_hz!r}, {high_hz!r}")
-    sos = signal.butter(integer("order", order, 1, 8), (lo, hi), btype="bandpass",
+    sos = _scipy_signal().butter(integer("order", order, 1, 8), (lo, hi), btype="bandpass",
                         output="sos")
     return _run(sos, x)
 

@@ -23,7 +23,6 @@ grow to -3.5 % (vertical) and -6 % (lateral) at 0.5 Hz and to -13 % and -8 % at
 from __future__ import annotations
 
 import numpy as np
-from scipy import signal as sp_signal
 
 from limenv import validation as v
 from limenv.metrics._arrays import finite_array, time_history
@@ -119,6 +118,8 @@ def acceleration_psd(acc, dt: float, segment_duration: float | None = None
         if not 2 <= nperseg <= n:
             raise ValueError(f"segment_duration must cover between 2 samples and the record "
                              f"({n * dt!r} s), got {segment_duration!r}")
+    from scipy import signal as sp_signal  # here: scipy.signal takes 0.5-1 s to import
+
     return sp_signal.welch(x, fs=1.0 / dt, window="hann", nperseg=nperseg,
                            noverlap=nperseg // 2, detrend="constant", scaling="density",
                            axis=-1)

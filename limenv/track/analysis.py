@@ -13,7 +13,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import signal
 
 from limenv.track.profile import MeasuredProfile
 from limenv.track.spectra import COMPONENTS, SPECTRUM_NAMES, band_rms, check_band, get_spectrum
@@ -36,6 +35,8 @@ def profile_psd(profile: MeasuredProfile, band) -> tuple[np.ndarray, dict[str, n
     nperseg = min(x.size, int(round(2.0 * lam_max / dx)))
     out = {}
     for name in COMPONENTS:
+        from scipy import signal  # here: scipy.signal takes 0.5-1 s to import
+
         omega, p = signal.welch(comps[name], fs=2.0 * math.pi / dx, window="hann",
                                 nperseg=nperseg, detrend="linear")
         out[name] = p

@@ -34,7 +34,6 @@ from pathlib import Path
 
 import numpy as np
 from scipy import fft as sfft
-from scipy.interpolate import CubicSpline
 
 from limenv.track.rails import (
     RailDeviations,
@@ -62,6 +61,8 @@ class MeasuredProfile:
 
     def __post_init__(self) -> None:
         self.validate()
+        from scipy.interpolate import CubicSpline  # here: a slow import, seldom used
+
         object.__setattr__(self, "_spline", CubicSpline(self.x, self.deviations, axis=1))
 
     def validate(self) -> None:

@@ -29,7 +29,6 @@ from dataclasses import dataclass
 from typing import ClassVar, Protocol
 
 import numpy as np
-from scipy.integrate import quad
 
 from limenv.validation import integer, one_of, positive
 
@@ -286,6 +285,8 @@ def band_rms(spectrum: IrregularitySpectrum, component: str, band=(1.0, 80.0)) -
     w_lo, w_hi = 2.0 * math.pi / hi, 2.0 * math.pi / lo
     cuts = [w for w in spectrum.breakpoints(component) if w_lo < w < w_hi]
     edges = [w_lo, *cuts, w_hi]
+    from scipy.integrate import quad  # here: a slow import, seldom used
+
     total = 0.0
     for a, b in zip(edges[:-1], edges[1:], strict=True):
         total += quad(lambda w: float(spectrum.psd(component, w)), a, b, limit=200,

@@ -37,7 +37,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
-from scipy.optimize import brentq
 from scipy.special import ellipe, ellipk
 
 from limenv import validation as v
@@ -135,6 +134,8 @@ def hertz_ellipse(load: float, curvature_x: float, curvature_y: float, modulus: 
         def mismatch(m):  # m = e^2
             K, E = ellipk(m), ellipe(m)
             return (E / (1.0 - m) - K) / (K - E) - large / small
+
+        from scipy.optimize import brentq  # here: a slow import
 
         m = brentq(mismatch, 1e-12, 1.0 - 1e-15, xtol=1e-15, rtol=1e-13)
         K, E = ellipk(m), ellipe(m)

@@ -33,7 +33,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
-from scipy.optimize import brentq
 
 from limenv import validation as v
 from limenv.lim import linear_stiffness
@@ -325,6 +324,8 @@ def critical_speed_eigen(model: LateralModel, guidance: GuidanceModel, speeds,
     growth = [max_real_part(model, guidance, s, law) for s in speeds]
     for k in range(1, len(speeds)):
         if growth[k - 1] < 0.0 <= growth[k]:
+            from scipy.optimize import brentq  # here: a slow import
+
             return float(brentq(lambda s: max_real_part(model, guidance, s, law),
                                 speeds[k - 1], speeds[k], xtol=1e-3))
     return math.nan
