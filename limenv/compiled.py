@@ -13,7 +13,8 @@ or passed on. Arrays the package allocates itself have their dtype and order fix
 they are made.
 
 Resolving the types is also where numba compiles a kernel that its disk cache lacks
-(``cache=True``; about 25-40 s for the solver and environment kernels). The first time
+(``cache=True``; about 1 min of CPU time for the solver and environment kernels, see
+benchmarks/README.md; the wall time grows with the machine's load). The first time
 that is about to happen in a process, ``FastCall`` says so once: through the ``limenv``
 logger at INFO level where the application has configured logging, otherwise as a note on
 stderr. Kernels loaded from a warm cache say nothing.
@@ -30,8 +31,9 @@ import numpy as np
 logger = logging.getLogger("limenv")
 
 COMPILE_NOTE = ("limenv: compiling the numba kernels, which are not in the cache yet "
-                "(typically 25-40 s, longer on a busy machine); later runs load them "
-                "from the cache")
+                "(once: about 1 min of CPU time, so about 1 min on an idle machine; a machine "
+                "busy with other work multiplies the wait, 2-4x at a load of 4 on 2 "
+                "cores); later runs load them from the cache")
 _compile_noted = False
 
 

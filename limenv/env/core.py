@@ -195,6 +195,15 @@ class LimBridgeEnv(Env):
     ``irregularity`` (a ``limenv.track.MeasuredProfile`` or the path of a profile CSV) is
     the same in every episode, whatever the seed, and unfiltered unless ``band`` is given.
 
+    ## Vector environment
+    ``gym.make_vec("LimBridge-v0", n, vectorization_mode="vector_entry_point")`` (or
+    ``LimBridgeVectorEnv(n)``) steps ``n`` passages in one compiled call, serially or on
+    several cores: ``parallel="auto"`` (default) takes the multi-core step only with at
+    least 4 usable cores, 2 passages and 4 car-passages per thread
+    (``limenv.env.parallelism``; on 2 cores the serial step was faster at every batch
+    size), ``True``/``False`` force it. The serial one runs this environment's compiled
+    kernels (nothing more to compile).
+
     ## Episode end
     Truncation when the last axle is ``run_out`` (20 m) past the bridge (the last
     control step may take fewer physics steps): the environment ends every passage

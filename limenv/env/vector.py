@@ -15,6 +15,7 @@ from limenv.env.core import check_actions, side_view
 from limenv.env.engine import STEP_BEFORE_RESET, PassageBatch, ResetNeeded
 from limenv.env.interface import ControlInterface
 from limenv.env.observation import OBS_BOUND
+from limenv.env.parallelism import choose_parallel
 from limenv.env.reward import COSTS, SIGNALS, TERMS
 from limenv.validation import integer
 
@@ -41,7 +42,12 @@ class LimBridgeVectorEnv(VectorEnv):
             resets, ignoring its action, reward 0), ``SAME_STEP`` (reset within the ending
             step; ``info["final_obs"]``, ``info["final_info"]``) or ``DISABLED`` (reset
             with ``options={"reset_mask": mask}``).
-        parallel: spread the passages over the CPU cores (numba ``prange``).
+        parallel: ``"auto"`` (default): the multi-core step only where it is faster than
+            the serial one, judged from the usable cores, ``num_envs`` and ``n_cars``
+            (``limenv.env.parallelism``: on fewer than 4 cores always serial, as measured on
+            2 cores); True: spread the passages over the CPU cores (numba ``prange``, a
+            kernel of its own, compiled once); False: serial, the single environment's
+            kernels. ``self.parallel`` tells which was chosen.
         max_episode_steps: cut-off in control steps; None (default) or -1: none, the
             passage ends each episode (the registration has no limit).
         render_mode: None or 'rgb_array' (a tuple of side views).
@@ -52,7 +58,7 @@ class LimBridgeVectorEnv(VectorEnv):
                 "autoreset_mode": AutoresetMode.NEXT_STEP}
 
     def __init__(self, num_envs: int = 1, *, autoreset_mode=AutoresetMode.NEXT_STEP,
-                 parallel: bool = True, render_mode: str | None = None, **kwargs):
+                 parallel: bool | str = "auto", render_mode: str | None = None, **kwargs):
         num_envs = integer("num_envs", num_envs, 1)
         try:
             mode = AutoresetMode(autoreset_mode)
@@ -70,7 +76,8 @@ class LimBridgeVectorEnv(VectorEnv):
         self.autoreset_mode = mode
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self.config.ctrl_dt),
                          "autoreset_mode": mode}
-        self._engine = PassageBatch(self.config, num_envs, parallel=parallel)
+        self.parallel = choose_parallel(parallel, num_envs, self.config.scenario.n_cars)
+        self._engine = PassageBatch(self.config, num_envs, parallel=self.parallel)
         self._interface = ControlInterface(self.config, self._engine)
         self.single_action_space = spaces.Box(-1.0, 1.0, (self._engine.n_action,),
                                               dtype=np.float32)
@@ -428,5 +435,5 @@ LimBridgeVectorEnv.__init__.__signature__ = config_signature(
     inspect.Parameter("num_envs", inspect.Parameter.POSITIONAL_OR_KEYWORD, default=1,
                       annotation=int),
     *(inspect.Parameter(name, inspect.Parameter.KEYWORD_ONLY, default=default)
-      for name, default in (("autoreset_mode", AutoresetMode.NEXT_STEP), ("parallel", True),
+      for name, default in (("autoreset_mode", AutoresetMode.NEXT_STEP), ("parallel", "auto"),
                             ("render_mode", None))))
