@@ -29,9 +29,9 @@ PY = sys.executable
 SIMULATE = [PY, "-m", "limenv.cli", "simulate", "--cars", "1", "--modes", "8", "--json"]
 YARDSTICK = [PY, "-c", "import numpy, scipy.linalg, numba"]
 IMPORT_ENV = [PY, "-c", "import limenv.env"]
-# seconds inside the process from before gym.make to after reset (imports excluded)
+# seconds inside the process from before gym.make to after reset (limenv.env imported before)
 MAKE_RESET = [PY, "-c", (
-    "import time, gymnasium as gym, limenv\n"
+    "import time, gymnasium as gym, limenv, limenv.env\n"
     "t = time.perf_counter(); env = gym.make('LimBridge-v0'); env.reset(seed=0)\n"
     "print(time.perf_counter() - t)")]
 # seconds of build_bridge(BridgeConfig(n_modes=8)) inside the process
