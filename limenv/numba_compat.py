@@ -75,7 +75,11 @@ def borrow(typingctx, a):
 
 def row_view(tup, b):
     """The named tuple ``tup`` with every array field replaced by the borrowed view of its
-    entry ``b`` along the leading axis (scalar fields as they are); compiled code only."""
+    entry ``b`` along the leading axis (scalar fields as they are); compiled code only.
+
+    Write into a field of the view through a name of its own (``q = view.q; q[i] = x``, or
+    by passing ``view.q`` to a function): with numba 0.68 a write ``view.q[i] = x`` inside an
+    inlined function does not reach the array (``tests/test_numba_compat.py``)."""
     raise NotImplementedError("row_view is for compiled code")
 
 

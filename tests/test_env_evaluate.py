@@ -151,3 +151,13 @@ def test_a_non_finite_qp_or_dpp_is_a_violation(env):
     np.testing.assert_array_equal(got[:, col["dpp_max"]], [0.1, 0.1, 0.1, np.nan, np.inf, 0.1,
                                                            0.1])
     np.testing.assert_array_equal(got[:, col["wheel_lift"]], [0, 0, 0, 1, 1, 0, 0])
+
+
+def test_observation_block_codes_follow_the_source_layout():
+    """The compiled observation reader's block codes name the blocks of SourceLayout in
+    its order (the reader and the layout cannot drift apart)."""
+    from limenv.env import _kernels as k
+    from limenv.env.observation import SourceLayout
+
+    codes = {name: getattr(k, "OBS_" + name.upper()) for name in SourceLayout.BLOCKS}
+    assert list(codes.values()) == list(range(len(SourceLayout.BLOCKS)))

@@ -201,3 +201,26 @@ def test_bad_config_names_parameter(kwargs, name):
 def test_bad_call_names_parameter(args, name):
     with pytest.raises(ValueError, match=name):
         lim_force_checked(*args)
+
+
+def test_kernel_parameter_positions_name_the_config_fields():
+    """The compiled force law reads ``kernel_params()`` by the named positions of
+    ``limenv.lim.force``; each holds the configuration value of its name."""
+    import numpy as np
+
+    from limenv.lim import LimConfig
+    from limenv.lim import force as f
+
+    cfg = LimConfig()
+    p = cfg.kernel_params()
+    c0, c1, c2 = cfg.density_coefficients()
+    expect = {f.P_Z0: cfg.design_gap, f.P_LENGTH: cfg.motor_length, f.P_WIDTH: cfg.motor_width,
+              f.P_C0: c0, f.P_C1: c1, f.P_C2: c2, f.P_GAP_MIN: cfg.valid_gap_min,
+              f.P_GAP_MAX: cfg.valid_gap_max, f.P_CLEARANCE: cfg.min_clearance,
+              f.P_F0: cfg.design_force, f.P_GE0: cfg.effective_gap}
+    for pos, value in expect.items():
+        assert p[pos] == value
+    n = int(p[f.P_N_GAUSS])
+    nodes, weights = np.polynomial.legendre.leggauss(n)
+    np.testing.assert_array_equal(p[f.P_NODES:f.P_NODES + n], nodes)
+    np.testing.assert_array_equal(p[f.P_NODES + n:f.P_NODES + 2 * n], weights)

@@ -39,3 +39,38 @@ def test_tested_versions_pass():
     lo, hi = TESTED_NUMBA
     check_numba_version(f"{lo[0]}.{lo[1]}.0", environ={})
     check_numba_version(f"{hi[0]}.{hi[1]}.9", environ={})
+
+
+def test_row_view_writes_reach_the_arrays_through_their_own_names():
+    """``row_view``'s fields are views of the passage's rows: writes through a name of their
+    own, in the caller or in an inlined function it passes the array to, reach the
+    arrays; the solver's stages write only that way (see ``row_view``)."""
+    from typing import NamedTuple
+
+    import numpy as np
+    from numba import njit
+
+    from limenv.numba_compat import borrowed, row_view
+
+    class Rows(NamedTuple):
+        a: np.ndarray
+        s: float
+
+    @njit(inline="always")
+    def fill(x, value):
+        x[0] = value
+
+    @njit
+    def write(t, b):
+        v = row_view(t, b)
+        x = v.a
+        x[1] = 2.0
+        fill(v.a, 3.0)
+        w = borrowed(t)
+        y = w.a
+        y[0, 2] = 4.0
+        return v.s
+
+    t = Rows(np.zeros((2, 3)), 1.5)
+    assert write(t, 1) == 1.5
+    np.testing.assert_array_equal(t.a, [[0.0, 0.0, 4.0], [3.0, 2.0, 0.0]])

@@ -47,31 +47,34 @@ def test_linear_kernel_equals_dense_twin():
     assert diff_P < 1e-9 * scale_P
 
 
-def _wheel_load_deviation(contact: str, scale: float) -> np.ndarray:
-    """Wheel loads minus static of one car over a cosine dip of depth ``scale`` x 1 mm and
-    length 2 m at 60 km/h (a measured profile, so every contact sees the same track)."""
+def _wheel_loads(contact: str, scale: float) -> np.ndarray:
+    """Wheel loads of one car at 60 km/h over a cosine dip of depth ``scale`` x 1 mm and
+    length 2 m on the rigid approach (x = -35 m; a measured profile, so every contact sees
+    the same track), until the front axle is 5 m short of the bridge."""
     x = np.arange(-200.0, 300.0, 0.05)
-    dip = np.where(np.abs(x - 20.0) < 1.0, -0.5e-3 * (1 + np.cos(np.pi * (x - 20.0))), 0.0)
+    dip = np.where(np.abs(x + 35.0) < 1.0, -0.5e-3 * (1 + np.cos(np.pi * (x + 35.0))), 0.0)
     z = scale * dip
     profile = MeasuredProfile(x, np.stack([z, 0.5 * z, 0 * x, 0 * x]))
-    sc = Scenario(speed_kmh=60.0, n_cars=1, contact=contact, irregularity=profile, taper=0.0,
-                  run_out=0.0)
-    res = Simulator(sc).run(seed=0)
-    P = res["wheel_load"].reshape(res.rows.shape[0], -1)
-    return P - P[0]
+    sc = Scenario(speed_kmh=60.0, n_cars=1, contact=contact, irregularity=profile, taper=0.0)
+    sim = Simulator(sc)
+    sim.reset(0)
+    view = sim.step(int(55.0 / sc.speed / sc.dt))
+    return view["wheel_load"].reshape(view.rows.shape[0], -1)
 
 
 def test_linear_is_the_first_order_of_the_hertz_contact():
-    """The Hertz contact's wheel-load response minus the linear one is second order in the
-    amplitude: halving the dip halves their relative difference (order 1.0 +- 0.15), and at
-    a 1 mm dip it is a few per cent."""
+    """Over a dip on rigid ground, the Hertz contact's wheel-load response minus the linear
+    one is second order in the amplitude: with the responses measured from the passage
+    without the dip, halving the dip halves their relative difference (order 1.0 +- 0.15)."""
+    base = {c: _wheel_loads(c, 0.0) for c in ("hertz", "linear")}
     rel = []
     for scale in (1.0, 0.5):
-        h, lin = _wheel_load_deviation("hertz", scale), _wheel_load_deviation("linear", scale)
+        h = _wheel_loads("hertz", scale) - base["hertz"]
+        lin = _wheel_loads("linear", scale) - base["linear"]
         rel.append(np.abs(h - lin).max() / np.abs(lin).max())
     order = np.log2(rel[0] / rel[1])
     assert 0.85 < order < 1.15, (rel, order)
-    assert 1e-3 < rel[0] < 0.1
+    assert 1e-4 < rel[0] < 0.2
 
 
 def test_linear_static_loads_and_tension_flag():

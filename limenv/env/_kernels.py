@@ -47,22 +47,51 @@ def _max_keeping_nan(a, b):
     return a if a >= b or a != a else b
 
 
+class EvalColumns(NamedTuple):
+    """Where ``evaluate_steps`` reads the solver's output row (``limenv.sim.OutputSchema``
+    offsets, made by ``reward.StepEvaluator``): the (start, stop) columns of the car-body
+    accelerations, centre gaps, footprint gaps, per-wheel Q/P and dP/P, then the first
+    column of the deck displacement and acceleration blocks (span-major,
+    lateral/vertical) and the number of spans."""
+
+    acc_start: int
+    acc_stop: int
+    gap_start: int
+    gap_stop: int
+    gap_min_start: int
+    gap_min_stop: int
+    qp_start: int
+    qp_stop: int
+    dpp_start: int
+    dpp_stop: int
+    deck_disp: int
+    deck_acc: int
+    n_spans: int
+
+
+class EvalRefs(NamedTuple):
+    """The references and limits of ``evaluate_steps``."""
+
+    inv_acc: float  # 1 / car-body acceleration reference [s^2/m]
+    z0: float  # design gap [m]
+    inv_gap: float  # 1 / gap reference [1/m]
+    inv_qp: float  # 1 / Q/P limit
+    qp_limit: float
+    dpp_limit: float
+    gap_lo: float  # the LIM force law's gap range [m]
+    gap_hi: float
+
+
 @njit(cache=True)
 def evaluate_steps(rows, done, cols, ref, cap, dpp_failure, out):
     """Reward terms, signals and costs of each passage's control step.
 
-    rows (B, R, width) with ``done[b]`` valid leading rows; cols: int64 (start, stop) of
-    the car-body accelerations, centre gaps, footprint gaps, Q/P, dP/P, then the start and
-    count of the deck displacement and acceleration blocks (span-major, lateral/vertical);
-    ref: (1/acc_ref, z0, 1/gap_ref, 1/qp_limit, qp_limit, dpp_limit, gap_lo, gap_hi);
-    out (B, len(FIELDS)). A non-finite Q/P or dP/P is a violation (cost 1); a NaN stays
-    NaN in ``qp_max``, ``dpp_max`` (and so a NaN dP/P lifts a wheel).
+    rows (B, R, width) with ``done[b]`` valid leading rows; cols: ``EvalColumns``; ref:
+    ``EvalRefs``; out (B, len(FIELDS)). A non-finite Q/P or dP/P is a violation (cost 1);
+    a NaN stays NaN in ``qp_max``, ``dpp_max`` (and so a NaN dP/P lifts a wheel).
     """
-    inv_acc, z0, inv_gap, inv_qp, qp_limit, dpp_limit, gap_lo, gap_hi = (
-        ref[0], ref[1], ref[2], ref[3], ref[4], ref[5], ref[6], ref[7])
-    a0, a1, g0, g1, m0, m1, q0, q1, d0, d1, deck_d, deck_a, n_spans = (
-        cols[0], cols[1], cols[2], cols[3], cols[4], cols[5], cols[6], cols[7], cols[8],
-        cols[9], cols[10], cols[11], cols[12])
+    inv_acc, z0, inv_gap, inv_qp, qp_limit, dpp_limit, gap_lo, gap_hi = ref
+    a0, a1, g0, g1, m0, m1, q0, q1, d0, d1, deck_d, deck_a, n_spans = cols
     for b in range(rows.shape[0]):
         n = done[b]
         t_acc = 0.0
@@ -201,6 +230,11 @@ def clip_actions(a, clipped):
     return 0
 
 
+# the observation's source blocks (``observation.SourceLayout.BLOCKS``), by position
+(OBS_ROW, OBS_U, OBS_UD, OBS_UDD, OBS_F_ACT, OBS_CURRENT, OBS_Q, OBS_QD,
+ OBS_SPEED) = range(9)
+
+
 @njit(cache=True, inline="always")
 def _observe(last_row, u, ud, udd, f_act, currents, q, qd, speed, block, pos, offset, scale,
              bound, out):
@@ -214,21 +248,21 @@ def _observe(last_row, u, ud, udd, f_act, currents, q, qd, speed, block, pos, of
         for i in range(block.shape[0]):
             k = block[i]
             p = pos[i]
-            if k == 0:
+            if k == OBS_ROW:
                 x = last_row[b, p]
-            elif k == 1:
+            elif k == OBS_U:
                 x = u2[b, p]
-            elif k == 2:
+            elif k == OBS_UD:
                 x = ud2[b, p]
-            elif k == 3:
+            elif k == OBS_UDD:
                 x = udd2[b, p]
-            elif k == 4:
+            elif k == OBS_F_ACT:
                 x = fa2[b, p]
-            elif k == 5:
+            elif k == OBS_CURRENT:
                 x = currents[b, p]
-            elif k == 6:
+            elif k == OBS_Q:
                 x = q[b, p]
-            elif k == 7:
+            elif k == OBS_QD:
                 x = qd[b, p]
             else:
                 x = speed[b]
@@ -270,18 +304,22 @@ def apply_actions(actions, clipped, act_limits, current_delta, n_susp, n_motor, 
     return 0
 
 
+# the counters of a trace (``limenv.env.trace.Trace.count``), by position
+TRACE_STEPS, TRACE_ROWS, TRACE_STRIDE, TRACE_DROPPED = range(4)
+
+
 @njit(cache=True)
 def _trace_step(rows, done, taken, actions, reward, ev_out, obs_out, t_obs, t_action, t_reward,
                 t_out, t_rows, t_count):
     """Passage 0's step into the trace buffers (``limenv.env.trace``): its observation,
     clipped action, reward and evaluation row, and its output rows of the physics steps
-    k = 0, s, 2 s, ... of the episode (``s = t_count[2]``; ``taken`` counts this step's).
+    k = 0, s, 2 s, ... of the episode (``s = t_count[TRACE_STRIDE]``; ``taken`` counts this step's).
     A full trace (or one of capacity 0) takes nothing; a full one counts the step in
-    ``t_count[3]``."""
-    k = t_count[0]
+    ``t_count[TRACE_DROPPED]``."""
+    k = t_count[TRACE_STEPS]
     if k >= t_reward.shape[0]:
         if t_reward.shape[0] > 0:
-            t_count[3] += 1
+            t_count[TRACE_DROPPED] += 1
         return
     for j in range(obs_out.shape[1]):
         t_obs[k, j] = obs_out[0, j]
@@ -290,17 +328,17 @@ def _trace_step(rows, done, taken, actions, reward, ev_out, obs_out, t_obs, t_ac
     t_reward[k] = reward[0]
     for j in range(ev_out.shape[1]):
         t_out[k, j] = ev_out[0, j]
-    stride = t_count[2]
+    stride = t_count[TRACE_STRIDE]
     first = taken[0] - done[0]  # physics steps before this control step
     i = (stride - first % stride) % stride
-    r = t_count[1]
+    r = t_count[TRACE_ROWS]
     while i < done[0] and r < t_rows.shape[0]:
         for j in range(t_rows.shape[1]):
             t_rows[r, j] = rows[0, i, j]
         r += 1
         i += stride
-    t_count[0] = k + 1
-    t_count[1] = r
+    t_count[TRACE_STEPS] = k + 1
+    t_count[TRACE_ROWS] = r
 
 
 class EnvParams(NamedTuple):
@@ -314,8 +352,8 @@ class EnvParams(NamedTuple):
     substeps: int  # physics steps of a control step
     max_steps: int  # control steps of an episode at most (-1: no limit)
     weights: np.ndarray  # (len(TERMS),) reward weights in TERMS order
-    eval_cols: np.ndarray  # int64 columns of evaluate_steps (``reward.StepEvaluator``)
-    eval_ref: np.ndarray  # references and limits of evaluate_steps
+    eval_cols: EvalColumns  # columns of evaluate_steps (``reward.StepEvaluator``)
+    eval_ref: EvalRefs  # references and limits of evaluate_steps
     term_cap: float  # cap of a squared reward term
     dpp_failure: float  # dP/P that ends an episode
     obs_block: np.ndarray  # int64 (n_obs,) source block of each observation entry

@@ -9,7 +9,7 @@ import numpy as np
 from gymnasium import Env, spaces
 
 from limenv import validation as v
-from limenv.env._kernels import FIELDS
+from limenv.env._kernels import FIELDS, TRACE_STEPS
 from limenv.env.config import EnvConfig, config_signature
 from limenv.env.engine import STEP_BEFORE_RESET, PassageBatch, ResetNeeded
 from limenv.env.interface import ControlInterface
@@ -508,7 +508,7 @@ class LimBridgeEnv(Env):
             raise ResetNeeded("the episode is over: call reset() before step()")
         a = self._interface.command(check_actions(action, self.action_space.shape))
         e = self._engine
-        traced = int(e.trace.count[0])
+        traced = int(e.trace.count[TRACE_STEPS])
         reward, out, status, terminated, truncated, obs, clipped = e.step(a)
         self._interface.stepped()
         if self._interface.observes:
@@ -529,7 +529,7 @@ class LimBridgeEnv(Env):
         if it recorded the step (it held ``traced`` steps before)."""
         obs = self._interface.step(obs, np.ones(1, dtype=bool), (self.np_random,))
         trace = self._engine.trace
-        if trace.count[0] == traced + 1:
+        if trace.count[TRACE_STEPS] == traced + 1:
             trace.obs[traced] = obs[0]
         return obs
 

@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from limenv.compiled import FastCall, require_array
-from limenv.env._kernels import FIELDS, evaluate_steps
+from limenv.env._kernels import FIELDS, EvalColumns, EvalRefs, evaluate_steps
 from limenv.env._kernels import TERMS as TERMS  # the reward terms, in sum order
 
 _evaluate_steps = FastCall(evaluate_steps)
@@ -56,11 +56,13 @@ class StepEvaluator:
         # Q/P per wheel (qp_wheel): under every contact the same definition
         spans = [x for name in ("carbody_acc", "gap", "gap_min", "qp_wheel", "dpp")
                  for x in (sc[name].offset, sc[name].stop)]
-        self.cols = np.array([*spans, sc["deck_disp"].offset, sc["deck_acc"].offset,
-                              sc.size("span")], dtype=np.int64)
+        self.cols = EvalColumns(*spans, sc["deck_disp"].offset, sc["deck_acc"].offset,
+                                sc.size("span"))
         lim = cfg.scenario.vehicle.lim
-        self.ref = np.array([1.0 / ACC_REF, float(m.lim_z0), 1.0 / GAP_REF, 1.0 / cfg.qp_limit,
-                             cfg.qp_limit, cfg.dpp_limit, lim.valid_gap_min, lim.valid_gap_max])
+        self.ref = EvalRefs(inv_acc=1.0 / ACC_REF, z0=float(m.lim_z0), inv_gap=1.0 / GAP_REF,
+                            inv_qp=1.0 / cfg.qp_limit, qp_limit=float(cfg.qp_limit),
+                            dpp_limit=float(cfg.dpp_limit), gap_lo=float(lim.valid_gap_min),
+                            gap_hi=float(lim.valid_gap_max))
 
     def __call__(self, rows: np.ndarray, done: np.ndarray) -> np.ndarray:
         """(B, len(FIELDS)) terms, signals and costs from rows (B, R, width) with

@@ -19,7 +19,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from limenv.env._kernels import FIELDS
+from limenv.env._kernels import FIELDS, TRACE_DROPPED, TRACE_ROWS, TRACE_STEPS, TRACE_STRIDE
 
 _T = FIELDS.index("t")
 
@@ -32,13 +32,14 @@ class Trace(NamedTuple):
     reward: np.ndarray  # (capacity,)
     out: np.ndarray  # (capacity, len(FIELDS)): evaluation rows
     rows: np.ndarray  # (row capacity, width): solver output rows
-    count: np.ndarray  # int64: steps held, rows held, stride, steps not recorded
+    count: np.ndarray  # int64 at TRACE_STEPS, TRACE_ROWS, TRACE_STRIDE, TRACE_DROPPED: steps held,
+    # rows held, stride, steps not recorded
 
 
 def make_trace(capacity: int, rows: int, stride: int, n_obs: int, n_action: int,
                width: int) -> Trace:
     count = np.zeros(4, dtype=np.int64)
-    count[2] = stride
+    count[TRACE_STRIDE] = stride
     return Trace(obs=np.zeros((capacity, n_obs), dtype=np.float32),
                  action=np.zeros((capacity, n_action)), reward=np.zeros(capacity),
                  out=np.zeros((capacity, len(FIELDS))), rows=np.zeros((rows, width)),
@@ -56,7 +57,7 @@ class StepTrace:
     def __init__(self, buffers: Trace, info_names, info_cols, constants: dict[str, float]):
         self.buffers = buffers
         self.capacity = buffers.reward.shape[0]
-        self.stride = int(buffers.count[2])
+        self.stride = int(buffers.count[TRACE_STRIDE])
         self.info_names = tuple(info_names)
         self._cols = np.array([max(c, 0) for c in info_cols], dtype=np.int64)
         self._const = [(j, float(constants[name]))
@@ -67,16 +68,16 @@ class StepTrace:
     @property
     def held(self) -> int:
         """Control steps in the buffers."""
-        return int(self.buffers.count[0])
+        return int(self.buffers.count[TRACE_STEPS])
 
     @property
     def full(self) -> bool:
-        return self.buffers.count[0] >= self.capacity
+        return self.buffers.count[TRACE_STEPS] >= self.capacity
 
     @property
     def dropped(self) -> int:
         """Control steps not recorded because the trace was full."""
-        return int(self.buffers.count[3])
+        return int(self.buffers.count[TRACE_DROPPED])
 
     def _info(self, out: np.ndarray) -> np.ndarray:
         """The ``info`` values (steps, ``info_names``) of evaluation rows ``out``."""
@@ -101,13 +102,13 @@ class StepTrace:
         over the trace's life), ``t`` (end of the step), ``obs``, ``action``, ``reward``,
         ``info`` (steps, ``info_names``) and ``rows`` (the solver rows)."""
         b = self.buffers
-        n, r = int(b.count[0]), int(b.count[1])
+        n, r = int(b.count[TRACE_STEPS]), int(b.count[TRACE_ROWS])
         out = b.out[:n]
         info = self._info(out)
         taken = {"env_step": np.arange(self.taken + 1, self.taken + n + 1, dtype=np.int64),
                  "t": out[:, _T].copy(), "obs": b.obs[:n].copy(), "action": b.action[:n].copy(),
                  "reward": b.reward[:n].copy(), "info": info, "rows": b.rows[:r].copy()}
         self.taken += n
-        b.count[0] = 0
-        b.count[1] = 0
+        b.count[TRACE_STEPS] = 0
+        b.count[TRACE_ROWS] = 0
         return taken

@@ -129,6 +129,11 @@ def _paper_straddling(gc, sx, sy, hl, hw, c0, c1, c2, g_lo, g_hi, acc):
         _accumulate_polygon(ax, ay, n, gc, sx, sy, c0, c1, c2, g_hi, True, acc)
 
 
+# positions in ``LimConfig.kernel_params()`` (its docstring gives the layout)
+(P_LAW, P_Z0, P_LENGTH, P_WIDTH, P_C0, P_C1, P_C2, P_GAP_MIN, P_GAP_MAX, P_CLEARANCE, P_F0,
+ P_GE0, P_N_GAUSS, P_NODES) = range(14)  # nodes from P_NODES, then the weights
+
+
 @njit(cache=True)
 def lim_force(dz, slope_x, slope_y, current_factor, params):
     """Normal force of one motor; see the module docstring.
@@ -138,19 +143,19 @@ def lim_force(dz, slope_x, slope_y, current_factor, params):
     Returns the tuple (F, M_y, M_x, dF_ddz, dF_dsx, dF_dsy, dMy_ddz, dMy_dsx, dMy_dsy,
     dMx_ddz, dMx_dsx, dMx_dsy, min_gap, out_of_range, collision).
     """
-    law = params[0]
-    z0 = params[1]
-    hl = 0.5 * params[2]
-    hw = 0.5 * params[3]
-    c0 = params[4]
-    c1 = params[5]
-    c2 = params[6]
-    g_lo = params[7]
-    g_hi = params[8]
-    clearance = params[9]
-    f0 = params[10]
-    ge0 = params[11]
-    n_gauss = int(params[12])
+    law = params[P_LAW]
+    z0 = params[P_Z0]
+    hl = 0.5 * params[P_LENGTH]
+    hw = 0.5 * params[P_WIDTH]
+    c0 = params[P_C0]
+    c1 = params[P_C1]
+    c2 = params[P_C2]
+    g_lo = params[P_GAP_MIN]
+    g_hi = params[P_GAP_MAX]
+    clearance = params[P_CLEARANCE]
+    f0 = params[P_F0]
+    ge0 = params[P_GE0]
+    n_gauss = int(params[P_N_GAUSS])
     area = 4.0 * hl * hw
 
     gc = z0 + dz  # gap at the motor centre (paper Eq. 2)
@@ -188,11 +193,11 @@ def lim_force(dz, slope_x, slope_y, current_factor, params):
         # inverse square in the effective gap (docs/MODEL.md option)
         dens = f0 / area
         for i in range(n_gauss):
-            x = hl * params[13 + i]
-            wx = hl * params[13 + n_gauss + i]
+            x = hl * params[P_NODES + i]
+            wx = hl * params[P_NODES + n_gauss + i]
             for j in range(n_gauss):
-                y = hw * params[13 + j]
-                w = wx * hw * params[13 + n_gauss + j]
+                y = hw * params[P_NODES + j]
+                w = wx * hw * params[P_NODES + n_gauss + j]
                 u = ge0 + gc + slope_x * x + slope_y * y - z0
                 f = dens * (ge0 / u) ** 2
                 df = -2.0 * f / u

@@ -81,7 +81,9 @@ def creep_forces(cs, cp, cst, cw, kin):
     yaw moment over ``b``). ``cs``, ``cp``, ``cst``, ``cw``: the creep contact's tuples
     (``limenv.sim.contacts.creep``), the Hertz forces ``cw.P`` of the current iterate."""
     u1, u, ud, w1, gq, wc, onb, rslope, v, a1, ws_iface = kin
-    cr_cols, cr_vals, cr_f, cr_c, b = cp.cols, cp.vals, cst.g, cw.c, cs.b
+    # every array this stage writes is taken out of its tuple first: a write through an
+    # attribute of a tuple that the step built (``row_view``) does not reach the array
+    cr_cols, cr_vals, cr_f, cr_c, cr_Q, b = cp.cols, cp.vals, cst.g, cw.c, cw.Q, cs.b
     change = 0.0
     for c in range(cr_f.shape[0]):
         for w in range(cr_f.shape[1] // 2):
@@ -116,8 +118,8 @@ def creep_forces(cs, cp, cst, cw, kin):
             change = max(change, max(abs(dy_), abs(dp_) / b) / p0)
             cr_f[c, ky] += dy_
             cr_f[c, kp] += dp_
-            cw.Q[c, ky] = ql
-            cw.Q[c, kp] = qr
+            cr_Q[c, ky] = ql
+            cr_Q[c, kp] = qr
     return change
 
 
