@@ -11,6 +11,7 @@ from __future__ import annotations
 from types import SimpleNamespace
 
 import numpy as np
+from creep_twin import naive_wheelset_guidance
 
 
 def shapes_at(bridge_coef, elem_len, bridge_len, x):
@@ -224,9 +225,8 @@ class DenseTwin:
     def _creep(self, X1, G, r) -> float:
         """New guidance forces beyond the linear creep damping for the iterate ``X1``
         (limenv.sim.stages.creep's definitions in full-vector form); their largest change
-        relative to the static wheel load."""
-        from limenv.vehicle.guidance import wheelset_guidance
-
+        relative to the static wheel load. The guidance law is the independent numpy twin
+        ``creep_twin.naive_wheelset_guidance``, not the compiled one."""
         m, b, nf, v = self.m, 0, self.nf, self.m.speed[0]
         X1d = m.a1 * (X1 - self.X) - self.Xd
         qs = slice(self.n_cars * nf, self.N)
@@ -245,9 +245,9 @@ class DenseTwin:
                 ratio = np.where(P > 0.0, P / P0, 0.0)
                 scale = np.stack([ratio ** (2 / 3), ratio ** (2 / 3), ratio, ratio ** (4 / 3)], 1)
                 coef = m.cr_coef[b][w] * scale
-                fy, mz, ql, qr = wheelset_guidance(
+                fy, mz, ql, qr = (float(f) for f in naive_wheelset_guidance(
                     y, psi, yd, rp @ u1d, v, m.cr_r0, m.cr_b, P[0], P[1], coef[0], coef[1],
-                    m.cr_mu, m.cr_clear, m.cr_kf, m.cr_y0, m.cr_dy, m.cr_table)
+                    m.cr_mu, m.cr_clear, m.cr_kf, m.cr_y0, m.cr_dy, m.cr_table))
                 new = np.array([fy + m.cr_damp[b][w, 0] * yd, mz + m.cr_damp[b][w, 1] * (rp @ u1d)])
                 old = self.cr_f[c, 2 * w:2 * w + 2]
                 worst = max(worst, abs(new[0] - old[0]) / P0.mean(),
