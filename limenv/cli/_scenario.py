@@ -5,7 +5,8 @@ a new field gets its option without an edit here.
 
 ``add_scenario_arguments`` adds the options of every field (``limenv simulate``); their
 defaults are None, the preset's value (``--preset``). A nested configuration (``bridge``,
-``vehicle``, ``hertz``, ``creep``) takes ``KEY=VALUE`` pairs for its scalar fields.
+``vehicle``, ``hertz``, ``creep``) takes ``KEY=VALUE`` pairs for its scalar fields; one with
+a file form (``bridge``) takes the file's path first: ``--bridge my.yaml n_modes=20``.
 """
 
 from __future__ import annotations
@@ -66,8 +67,10 @@ def scenario_option(parser: argparse.ArgumentParser, name: str, *, flag: str | N
         kw.update(type=float, nargs=2, metavar=BAND_METAVAR)
     else:  # a nested configuration
         keys = sorted(_config_fields(name))
-        kw.update(nargs="+", action="extend", metavar="KEY=VALUE",
-                  help=f"{spec.help}: set its fields KEY ({', '.join(keys)}), e.g. "
+        start = (f"a {spec.file} PATH, then optionally " if spec.file else "")
+        kw.update(nargs="+", action="extend",
+                  metavar="PATH|KEY=VALUE" if spec.file else "KEY=VALUE",
+                  help=f"{spec.help}: {start}set its fields KEY ({', '.join(keys)}), e.g. "
                        f"{spec.cli_flag} {keys[0]}=... ({default_text})")
     return parser.add_argument(flag or spec.cli_flag, **kw)
 
@@ -105,6 +108,16 @@ def _config_value(flag: str, key: str, kind: type, text: str) -> Any:
                          f", got {text!r}") from None
 
 
+def config_base(name: str, items: list[str], base) -> tuple[Any, list[str]]:
+    """The config field ``name``'s option starts from ``base``, or from the file its first
+    item names (fields with a file form: the item has no '='); returns that config and the
+    remaining ``KEY=VALUE`` items."""
+    spec = FIELD_SPECS[name]
+    if spec.file and items and "=" not in items[0]:
+        return spec.check(spec.cli_flag, items[0]), items[1:]
+    return base, items
+
+
 def config_changes(name: str, items: list[str]) -> dict[str, Any]:
     """The ``KEY=VALUE`` pairs of config field ``name``'s option as typed values;
     ValueError naming the option and the accepted keys."""
@@ -130,7 +143,8 @@ def scenario_arguments(args: argparse.Namespace, base, spec_names=None) -> dict[
             continue
         spec: FieldSpec = FIELD_SPECS[name]
         if spec.kind == "config":
-            value = dataclasses.replace(getattr(base, name), **config_changes(name, value))
+            start, pairs = config_base(name, value, getattr(base, name))
+            value = dataclasses.replace(start, **config_changes(name, pairs))
         elif spec.kind == "band":
             value = tuple(value)
         out[name] = value

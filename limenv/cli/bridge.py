@@ -22,8 +22,10 @@ same as one JSON object with the keys
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 
 from limenv.bridge import BridgeConfig, build_bridge
+from limenv.bridge.source import resolve_bridge
 from limenv.cli._output import print_json
 from limenv.validation import integer
 
@@ -34,16 +36,24 @@ def register(subparsers) -> None:
         description=__doc__.splitlines()[0] + " The mode numbers are the ones "
         "n_modes counts and the observation labels use; modes without amplitude on the "
         "track line (longitudinal, pier) are marked: the solver drops them.")
+    parser.add_argument("--bridge", metavar="PATH", default=None,
+                        help="bridge file (YAML, README \"Your own bridge\") or shipped name "
+                             "(default: the paper's bridge, 'paper')")
     parser.add_argument("--modes", type=int, default=12, help="number of modes to list (12)")
-    parser.add_argument("--elements-per-span", type=int, default=BridgeConfig.elements_per_span,
-                        help="girder elements per span (%(default)s)")
+    parser.add_argument("--elements-per-span", type=int, default=None,
+                        help="girder elements per span (default: the bridge's, "
+                             f"{BridgeConfig.elements_per_span} in the paper's)")
     parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     integer("--modes", args.modes, 1)
-    model = build_bridge(BridgeConfig(elements_per_span=args.elements_per_span))
+    cfg = BridgeConfig() if args.bridge is None else resolve_bridge("--bridge", args.bridge)
+    if args.elements_per_span is not None:
+        cfg = replace(cfg, elements_per_span=integer("--elements-per-span",
+                                                     args.elements_per_span, 1))
+    model = build_bridge(cfg)
     summary = model.summary(args.modes)
     if args.json:
         print_json(summary)

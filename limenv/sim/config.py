@@ -10,6 +10,7 @@ import numpy as np
 
 from limenv import validation as v
 from limenv.bridge import BridgeConfig
+from limenv.bridge.source import resolve_bridge
 from limenv.track import MeasuredProfile
 from limenv.track.shortwave import CONTACT_PATCH_LENGTH, SHORT_WAVE_NAMES, get_short_wave
 from limenv.track.source import resolve_irregularity
@@ -127,7 +128,8 @@ class FieldSpec:
     ``kind``: 'number', 'integer', 'name' (a string, with ``choices`` when they are a
     fixed set), 'flag' (True/False), 'band' (a (shortest, longest) pair or None) or
     'config' (a nested configuration dataclass, set field by field: ``KEY=VALUE`` on
-    the command line, ``<sweep><KEY>`` in a sweep file).
+    the command line, ``<sweep><KEY>`` in a sweep file; one with a ``file`` form also
+    from a file: ``--FIELD PATH [KEY=VALUE ...]``, the sweep key ``<field>``).
     """
 
     check: Callable[[str, object], object]
@@ -140,6 +142,9 @@ class FieldSpec:
     # of its sub-keys (None: '<field>.')
     shared: bool = False  # every passage of a batch shares it (``SHARED_FIELDS``)
     choices: Callable[[], tuple[str, ...]] | None = None  # the accepted names ('name')
+    file: str = ""  # of a config: what a file that gives it is ('': none); the check reads
+    # it from a path, the command line takes the path before the KEY=VALUE pairs and the
+    # sweeps take it under the field's name
     name: str = ""  # the field (filled in from the dataclass)
 
     @property
@@ -255,8 +260,9 @@ class Scenario:
         "tangential contact data of 'creep' (CreepContact)", shared=True),
         factory=CreepContact)
     bridge: BridgeConfig = _field(FieldSpec(
-        _instance_of(BridgeConfig), "config", "", "the bridge (BridgeConfig)", sweep="",
-        shared=True), factory=BridgeConfig)
+        resolve_bridge, "config", "", "the bridge (BridgeConfig, or a bridge file: README "
+        "\"Your own bridge\")", sweep="", shared=True, file="bridge file (YAML) or "
+        "shipped name ('paper')"), factory=BridgeConfig)
     vehicle: VehicleConfig = _field(FieldSpec(
         _instance_of(VehicleConfig), "config", "",
         "the car (VehicleConfig; its LIM model vehicle.lim is shared by a batch)"),

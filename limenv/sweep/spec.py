@@ -27,7 +27,9 @@ fields of :class:`limenv.sim.Scenario` (``speed_kmh``, ``load``, ``n_cars``,
 spectrum name or the path of a measured profile CSV, relative to the current directory,
 e.g. ``irregularity: [track/up.csv, track/down.csv]``), the scalar fields of
 :class:`limenv.bridge.BridgeConfig` (``n_spans``, ``n_modes``, ``span_length``,
-``damping_ratio``, ...), those of the other nested configurations under their field's name
+``damping_ratio``, ...), ``bridge`` (the path of a bridge file, relative to the current
+directory, or a shipped name; README "Your own bridge"; the bridge keys above then change
+that file's bridge), those of the other nested configurations under their field's name
 (``hertz.wheel_radius``, ``creep.friction``, ``vehicle.car_body_mass``, ...),
 ``preset`` (``limenv.sim.presets.PRESETS``: the scenario the other keys change, default
 ``paper_literal``) and ``controller``. Everything is checked, and every scenario built,
@@ -86,7 +88,11 @@ CONFIG_KEYS = {key: _scalar_fields(type(getattr(Scenario(), name)))[sub]
                for key, (name, sub) in CONFIG_FIELDS.items()}
 BRIDGE_KEYS = {k: CONFIG_KEYS[k] for k, (name, _sub) in CONFIG_FIELDS.items()
                if name == "bridge"}
-PARAMETER_KEYS = {**SCENARIO_KEYS, **CONFIG_KEYS, "controller": str, "preset": str}
+# The configs a file gives (FieldSpec.file), under the field's name: key -> field
+FILE_FIELDS = {name: name for name, spec in FIELD_SPECS.items()
+               if spec.kind == "config" and spec.file}
+PARAMETER_KEYS = {**SCENARIO_KEYS, **CONFIG_KEYS, **dict.fromkeys(FILE_FIELDS, str),
+                  "controller": str, "preset": str}
 CHOICES = {**{spec.sweep_key: spec.choices() for spec in FIELD_SPECS.values()
               if spec.choices is not None}, "preset": PRESET_NAMES}
 
@@ -118,6 +124,8 @@ def check_value(where: str, key: str, value: Any) -> Any:
         v.one_of(where, value, CHOICES[key])
     if key == "irregularity":  # a spectrum name or a profile CSV path: read and checked here
         resolve_irregularity(where, value)
+    if key in FILE_FIELDS:  # a file (e.g. a bridge file): read and checked here
+        FIELD_SPECS[FILE_FIELDS[key]].check(where, value)
     if key == "controller":
         try:
             resolve_controller(value)
@@ -137,13 +145,16 @@ def build_scenario(params: dict[str, Any]) -> Scenario:
     ``params['preset']``, default ``DEFAULT_PRESET``; not 'controller')."""
     base = PRESETS[params.get("preset", DEFAULT_PRESET)]
     scenario_fields = {SCENARIO_FIELDS[k]: params[k] for k in params if k in SCENARIO_FIELDS}
-    configs: dict[str, dict[str, Any]] = {}
+    # a config from its file (key FILE_FIELDS), then its sub-keys on top
+    starts = {name: FIELD_SPECS[name].check(key, params[key])
+              for key, name in FILE_FIELDS.items() if key in params}
+    configs: dict[str, dict[str, Any]] = {name: {} for name in starts}
     for key in params:
         if key in CONFIG_FIELDS:
             name, sub = CONFIG_FIELDS[key]
             configs.setdefault(name, {})[sub] = params[key]
     for name, subs in configs.items():
-        scenario_fields[name] = replace(getattr(base, name), **subs)
+        scenario_fields[name] = replace(starts.get(name, getattr(base, name)), **subs)
     return scenario_from(base, **scenario_fields)
 
 
