@@ -218,7 +218,7 @@ def test_bad_bridge_file_is_one_line_in_the_cli_and_the_env(tmp_path, capsys):
         EnvConfig.from_kwargs({"bridge": str(path)})
     with pytest.raises(ValueError, match="bridge: cannot read bridge file"):
         Scenario(bridge=str(tmp_path / "missing.yaml"))
-    with pytest.raises(TypeError, match="bridge must be a BridgeConfig or the path"):
+    with pytest.raises(TypeError, match="bridge must be a BridgeConfig, a ModalBridge or the"):
         Scenario(bridge=3)
 
 

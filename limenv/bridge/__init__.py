@@ -2,10 +2,15 @@
 
 Entry points: ``build_bridge(BridgeConfig())`` for the paper's three-span bridge
 and ``uniform_beam_bridge(length, EI, mass_per_length, ...)`` for an isolated
-simply supported span; both return a ``BridgeModel``.
+simply supported span; both return a ``BridgeModel``. Your own bridge (README): a bridge
+file, ``load_bridge(path)`` (a ``BridgeConfig``); imported modes, ``load_modes(path)`` or
+``modal_bridge(...)`` (a ``ModalBridge``, whose ``build()`` gives the ``BridgeModel``).
 """
 
 from limenv.bridge.config import BoxSectionConfig, BridgeConfig, PierConfig
+from limenv.bridge.files import PAPER_BRIDGE_FILE, BridgeFileError, load_bridge
+from limenv.bridge.modal import ModalBridge, modal_bridge
+from limenv.bridge.modal_files import load_modes, write_modes
 from limenv.bridge.model import (
     BridgeModel,
     TrackShapeTable,
@@ -17,15 +22,22 @@ from limenv.bridge.model import (
 from limenv.bridge.section import SectionProperties, box_girder_properties
 
 __all__ = [
+    "PAPER_BRIDGE_FILE",
     "BoxSectionConfig",
+    "BridgeFileError",
     "BridgeConfig",
     "BridgeModel",
+    "ModalBridge",
     "PierConfig",
     "SectionProperties",
     "TrackShapeTable",
     "box_girder_properties",
     "build_bridge",
     "calibrate",
+    "load_bridge",
+    "load_modes",
+    "modal_bridge",
     "uniform_beam_bridge",
     "with_calibration",
+    "write_modes",
 ]

@@ -24,8 +24,8 @@ from __future__ import annotations
 import argparse
 from dataclasses import replace
 
-from limenv.bridge import BridgeConfig, build_bridge
-from limenv.bridge.source import resolve_bridge
+from limenv.bridge import BridgeConfig
+from limenv.bridge.source import bridge_model, resolve_bridge
 from limenv.cli._output import print_json
 from limenv.validation import integer
 
@@ -37,8 +37,8 @@ def register(subparsers) -> None:
         "n_modes counts and the observation labels use; modes without amplitude on the "
         "track line (longitudinal, pier) are marked: the solver drops them.")
     parser.add_argument("--bridge", metavar="PATH", default=None,
-                        help="bridge file (YAML, README \"Your own bridge\") or shipped name "
-                             "(default: the paper's bridge, 'paper')")
+                        help="bridge file (YAML), modes file (.npz, .csv; README \"Your own "
+                             "bridge\") or shipped name (default: the paper's bridge, 'paper')")
     parser.add_argument("--modes", type=int, default=12, help="number of modes to list (12)")
     parser.add_argument("--elements-per-span", type=int, default=None,
                         help="girder elements per span (default: the bridge's, "
@@ -51,12 +51,22 @@ def run(args: argparse.Namespace) -> int:
     integer("--modes", args.modes, 1)
     cfg = BridgeConfig() if args.bridge is None else resolve_bridge("--bridge", args.bridge)
     if args.elements_per_span is not None:
+        if not isinstance(cfg, BridgeConfig):
+            raise ValueError("--elements-per-span applies to bridge files, not to imported "
+                             "modes (their stations fix the elements)")
         cfg = replace(cfg, elements_per_span=integer("--elements-per-span",
                                                      args.elements_per_span, 1))
-    model = build_bridge(cfg)
+    model = bridge_model(cfg)
     summary = model.summary(args.modes)
     if args.json:
         print_json(summary)
+        return 0
+    if "section" not in summary:  # imported modes
+        print(f"Bridge: {summary['n_spans']} x {summary['span_length_m']:.1f} m spans from "
+              f"imported modes ({summary['calibration'].get('imported', '')}), "
+              f"{summary['n_modes']} modes, {summary['n_track_line_modes']} of them on the "
+              f"track line (kept by the solver)")
+        _print_modes(summary)
         return 0
     s, m, c = summary["section"], summary["mass_per_length_kg_m"], summary["calibration"]
     print(f"Bridge: {summary['n_spans']} x {summary['span_length_m']:.1f} m simply supported "
@@ -77,9 +87,13 @@ def run(args: argparse.Namespace) -> int:
           f"(first vertical -> {c['target_vertical_hz']} Hz)")
     print(f"  pier width = {c['pier_width_m']:.4f} m    "
           f"(first lateral  -> {c['target_lateral_hz']} Hz)")
+    _print_modes(summary)
+    return 0
+
+
+def _print_modes(summary: dict) -> None:
     print("Modes:")
     print("    #  f [Hz]   type          track line")
     for mode in summary["modes"]:
         track = "yes" if mode["on_track_line"] else "no (dropped)"
         print(f"  {mode['index']:3d}  {mode['frequency_hz']:7.3f}  {mode['label']:12s}  {track}")
-    return 0

@@ -13,7 +13,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from limenv.bridge import build_bridge
+from limenv.bridge.source import bridge_model
 from limenv.compiled import FastCall, require_array
 from limenv.sim import kernel
 from limenv.sim.assembly import (
@@ -66,7 +66,7 @@ class SimulationError(RuntimeError):
 
 @lru_cache(maxsize=8)
 def _bridge(cfg):
-    return build_bridge(cfg)
+    return bridge_model(cfg)
 
 
 @lru_cache(maxsize=32)

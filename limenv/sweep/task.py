@@ -25,9 +25,14 @@ def row_key(scenario: Scenario, seed: int | None, controller: str) -> str:
 
 def scenario_dict(scenario: Scenario) -> dict[str, Any]:
     """``asdict(scenario)`` with plain values: a measured profile becomes its file name and
-    content hash (``profile_sha256``), an unset band of a spectrum the band it samples."""
+    content hash (``profile_sha256``), imported bridge modes their name and content hash,
+    an unset band of a spectrum the band it samples."""
     profile = scenario.profile
     plain = asdict(replace(scenario, irregularity="none") if profile is not None else scenario)
+    bridge = scenario.bridge
+    if hasattr(bridge, "digest"):  # imported modes: their name, content hash and count
+        plain["bridge"] = {"modes": bridge.name, "modes_sha256": bridge.digest,
+                           "n_modes": bridge.n_modes}
     if profile is None:
         plain["band"] = list(scenario.spectrum_band)
     else:
