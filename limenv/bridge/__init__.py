@@ -19,6 +19,7 @@ from limenv.bridge.model import (
     uniform_beam_bridge,
     with_calibration,
 )
+from limenv.bridge.opensees import from_opensees
 from limenv.bridge.section import SectionProperties, box_girder_properties
 
 __all__ = [
@@ -34,6 +35,7 @@ __all__ = [
     "box_girder_properties",
     "build_bridge",
     "calibrate",
+    "from_opensees",
     "load_bridge",
     "load_modes",
     "modal_bridge",

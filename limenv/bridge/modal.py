@@ -47,6 +47,8 @@ from limenv.bridge.model import BridgeModel, TrackShapeTable, _cubic_from_hermit
 
 MASS_SHARE_TOL = 0.02  # a deck share of the unit modal mass above 1.02 is refused [-]
 MIN_DECK_SHARE = 0.5  # the largest deck share must reach this [-]
+STILL_RTOL = 1e-4  # a mode whose deck-line integrals stay below this fraction of the
+# largest of any mode is labelled 'longitudinal' (longitudinal and pier modes) [-]
 STATION_RTOL = 1e-6  # relative tolerance of uniform spacing and equal spans [-]
 LABELS = ("lateral", "vertical", "torsion", "longitudinal", "pier")
 COMPONENTS = ("lateral", "vertical", "twist")
@@ -237,11 +239,16 @@ def _deck_share(shapes: np.ndarray, le: float, m: float, J: float, cz: float) ->
 
 
 def _labels(shapes: np.ndarray, le: float, radius: float) -> tuple[str, ...]:
-    """'lateral', 'vertical' or 'torsion' by the largest of int Y^2, int Z^2, int (r theta)^2."""
+    """'lateral', 'vertical' or 'torsion' by the largest of int Y^2, int Z^2, int (r theta)^2;
+    'longitudinal' for a mode without motion of the deck line to speak of (below STILL_RTOL of the largest
+    such integral of any mode: longitudinal and pier modes)."""
     parts = [_deck_share(shapes * mask[None, None, :, None], le, 1.0, 0.0, 0.0)
              for mask in (np.array([1, 1, 0, 0, 0.0]), np.array([0, 0, 0, 1, 1.0]))]
     parts.append(_deck_share(shapes, le, 0.0, radius**2, 0.0))
-    return tuple(("lateral", "vertical", "torsion")[int(i)] for i in np.argmax(parts, axis=0))
+    parts = np.array(parts)
+    still = parts.max(axis=0) <= STILL_RTOL * parts.max()
+    return tuple("longitudinal" if s else ("lateral", "vertical", "torsion")[int(i)]
+                 for i, s in zip(np.argmax(parts, axis=0), still, strict=True))
 
 
 def _array(name: str, value, shape: tuple) -> np.ndarray:
