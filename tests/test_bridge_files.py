@@ -237,3 +237,17 @@ def test_sweep_takes_bridge_files_as_a_parameter(two_spans, tmp_path):
     bad.write_text(edited("modes: 40 ", "modes: 0 "))
     with pytest.raises(ValueError, match=r"bad.yaml:\d+: modes must be an integer"):
         parse_sweep({"seeds": [1], "parameters": {"bridge": [str(two_spans), str(bad)]}})
+
+
+def test_gym_make_takes_a_bridge_file(two_spans):
+    import gymnasium as gym
+
+    import limenv  # noqa: F401  (registers LimBridge-v0)
+
+    env = gym.make("LimBridge-v0", bridge=str(two_spans))
+    try:
+        env.reset(seed=0)
+        assert env.unwrapped.config.scenario.bridge == BridgeConfig(n_spans=2, n_modes=12)
+        assert env.unwrapped._engine.sim.bridge.length == pytest.approx(2 * 29.9)
+    finally:
+        env.close()

@@ -4,7 +4,9 @@ normalisation is checked; modes files (NPZ, CSV) reach every entry point."""
 
 from __future__ import annotations
 
+import argparse
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -179,6 +181,16 @@ def test_modes_file_in_scenario_cli_env_and_sweep(native, tmp_path, capsys):
     assert out["n_track_line_modes"] == int(native.on_track_line.sum())
     assert main(["bridge", "--bridge", str(path)]) == 0
     assert "imported modes" in capsys.readouterr().out
+
+    from limenv.cli.simulate import register, scenario_of
+
+    sub = argparse.ArgumentParser().add_subparsers()
+    register(sub)
+    args = sub.choices["simulate"].parse_args(["--bridge", str(path), "n_modes=5"])
+    assert scenario_of(args).bridge == replace(s.bridge, n_modes=5)
+    args = sub.choices["simulate"].parse_args(["--bridge", str(path), "damping_ratio=0.1"])
+    with pytest.raises(ValueError, match="only n_modes .* may be replaced"):
+        scenario_of(args)
 
     from limenv.sweep import parse_sweep
 

@@ -260,9 +260,10 @@ class Scenario:
         "tangential contact data of 'creep' (CreepContact)", shared=True),
         factory=CreepContact)
     bridge: BridgeConfig = _field(FieldSpec(
-        resolve_bridge, "config", "", "the bridge (BridgeConfig, or a bridge file: README "
-        "\"Your own bridge\")", sweep="", shared=True, file="bridge file (YAML) or "
-        "shipped name ('paper')"), factory=BridgeConfig)
+        resolve_bridge, "config", "", "the bridge (BridgeConfig, ModalBridge, or a bridge or "
+        "modes file: README \"Your own bridge\")", sweep="", shared=True,
+        file="bridge file (YAML), modes file (.npz, .csv) or shipped name ('paper')"),
+        factory=BridgeConfig)
     vehicle: VehicleConfig = _field(FieldSpec(
         _instance_of(VehicleConfig), "config", "",
         "the car (VehicleConfig; its LIM model vehicle.lim is shared by a batch)"),
