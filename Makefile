@@ -9,7 +9,7 @@ export OPENBLAS_NUM_THREADS ?= 1
 $(STAMP): pyproject.toml constraints.txt
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
-	$(BIN)/pip install --quiet -c constraints.txt -e ".[agents,logging,figures,sweep,dev]"
+	$(BIN)/pip install --quiet -c constraints.txt -e ".[agents,logging,figures,sweep,opensees,dev]"
 	touch $(STAMP)
 
 venv: $(STAMP)
