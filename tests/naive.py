@@ -49,7 +49,7 @@ def irregularity_at(table, x0, dx, x, comp, v):
 
 # the contact tuples' fields under the names the twins use (hertz: ct_, creep guidance: cr_)
 CONTACT_NAMES = {
-    "shared": {"G": "ct_G", "tol": "ct_tol", "table": "cr_table", "y0": "cr_y0", "dy": "cr_dy",
+    "shared": {"G": "ct_G", "tol": "ct_tol", "dofs": "ct_dofs", "table": "cr_table", "y0": "cr_y0", "dy": "cr_dy",
                "r0": "cr_r0", "b": "cr_b", "mu": "cr_mu", "clear": "cr_clear", "kf": "cr_kf"},
     "passage": {"rows": "ct_rows", "KB": "ct_KB", "QKB": "ct_QKB", "S": "ct_S", "P0": "ct_P0",
                 "kH": "ct_kH", "d0": "ct_d0", "g_rows": "cr_rows", "cols": "cr_cols",

@@ -245,6 +245,7 @@ def test_env_and_sweep_take_the_contact_mode():
 
 
 def sim_width_with_contact(n_cars: int) -> int:
-    """Output row width of a 'hertz' passage: the rigid one plus a loss-of-contact flag per
-    wheel."""
-    return Simulator(Scenario(n_cars=n_cars)).batch.layout.width + 8 * n_cars
+    """Output row width of a 'hertz' passage: the rigid one plus, per car, a loss-of-contact
+    flag and a rail displacement per wheel (8 + 8) and the vertical displacement and roll of
+    each free wheelset (4 + 4)."""
+    return Simulator(Scenario(n_cars=n_cars)).batch.layout.width + 24 * n_cars

@@ -89,7 +89,7 @@ def test_linear_static_loads_and_tension_flag():
     assert not view["contact_loss"].any()
     # a 20 mm step down: the linear wheel loads go below zero and stay finite
     x = np.arange(-200.0, 300.0, 0.05)
-    z = np.where(x > 10.0, -20e-3, 0.0)
+    z = np.where(x > -45.0, -20e-3, 0.0)  # a step down on the approach
     profile = MeasuredProfile(x, np.stack([z, z, 0 * x, 0 * x]))
     sim = Simulator(Scenario(n_cars=1, irregularity=profile, contact="linear", taper=0.0,
                              speed_kmh=40.0))
@@ -126,8 +126,10 @@ def test_linear_contact_through_the_entry_points(tmp_path):
     assert np.isfinite(summary["deck_vertical_displacement_mm"])
     from limenv.sim.history import read_history
 
-    frame = read_history(hist)
-    assert any(name.startswith("contact_loss.") for name in frame.columns)
+    columns, meta = read_history(hist)
+    assert any(name.startswith("contact_loss.") for name in columns)
+    assert any(name.startswith("wheelset_z.") for name in columns)
+    assert "linear" in json.dumps(meta)
 
 
 def test_hertz_tolerance_of_the_linear_contact_is_not_needed():
@@ -187,3 +189,32 @@ def test_filtered_qp_is_the_per_wheel_index():
     assert 0.005 < raw < 0.03
     assert filtered == pytest.approx(raw, rel=1e-3)
     assert res.paper_maxima()["derailment_factor"] < 1e-3 * raw
+
+
+@pytest.mark.parametrize("contact", ["hertz", "creep", "linear"])
+def test_wheelset_series_are_the_free_wheelsets_motion(contact):
+    """The history's wheelset and rail series are the car's DOF of those names; with creep
+    the lateral displacement at the contacts (y + r0 roll) and the yaw relative to the
+    perfect track of the approach, with a lateral actuator force moving the wheelsets."""
+    sim = Simulator(Scenario(n_cars=1, contact=contact, irregularity="none", run_in=40.0))
+    sim.reset(0)
+    force = np.zeros(sim.batch.n_actuators)
+    force[2] = 5e3  # the front bogie's lateral actuator
+    view = sim.step(400, actuator_force=force)
+    names = list(sim.batch.car.dof_names)
+    u = sim.batch.state.u[0, 0]
+    for w in range(4):
+        assert view["wheelset_z"][-1, 0, w] == u[names.index(f"wheelset {w} z")]
+        assert view["wheelset_roll"][-1, 0, w] == u[names.index(f"wheelset {w} roll")]
+        for s, side in enumerate(("left", "right")):
+            assert view["rail_z"][-1, 0, w, s] == u[names.index(f"rail {w} {side} z")]
+    if contact == "creep":
+        r0 = sim.scenario.hertz.wheel_radius
+        for w in range(4):
+            y = u[names.index(f"wheelset {w} y")] + r0 * u[names.index(f"wheelset {w} roll")]
+            assert view["wheelset_y"][-1, 0, w] == pytest.approx(y, rel=1e-9, abs=1e-15)
+            assert view["wheelset_yaw"][-1, 0, w] == pytest.approx(
+                u[names.index(f"wheelset {w} yaw")], rel=1e-9, abs=1e-15)
+        assert np.abs(view["wheelset_y"][-1]).max() > 1e-6
+    else:
+        assert view["wheelset_y"].shape[-1] == 0

@@ -254,6 +254,11 @@ class Layout(NamedTuple):
     contact_loss: int  # n_cars*nws*2 on elastic contacts (1: the wheel is off its rail), else 0
     wheel_lateral_force: int  # n_cars*nws*2 lateral force of each wheel on its rail
     qp_wheel: int  # n_cars*nws per-wheel Q/P, the larger of the wheelset's two wheels
+    wheelset_z: int  # n_cars*n_contact_ws free wheelsets' vertical displacement
+    wheelset_roll: int  # n_cars*n_contact_ws ... roll
+    rail_z: int  # n_cars*n_contact_ws*2 rail masses' vertical displacement
+    wheelset_y: int  # n_cars*n_guided_ws guided wheelsets' lateral displacement to the track
+    wheelset_yaw: int  # n_cars*n_guided_ws ... yaw
     width: int
 
 
@@ -384,7 +389,8 @@ def advance_passage(m, p, st, ws, contact, b, currents, act_cmd, n_sub, out, lay
                     lay.act_force)
         interface_forces(W.q1, W.fc, W.G, W.onb, m.comp_start, m.iface_comp, P.T0, P.T1, P.T2,
                          m.t_count, m.t_cols, m.t2_count, m.t2_cols, W.gq, W.fk)
-        contact_outputs(cs, cp, cst, cw, W.fk, m.ws_iface, m.half_spacing, P.P_static, row, lay)
+        contact_outputs(cs, cp, cst, cw, S.u, W.fk, m.ws_iface, m.half_spacing, P.P_static, row,
+                        lay)
         row[lay.lim_iters] = iters
 
         status = STATUS_OK if finite else STATUS_NONFINITE

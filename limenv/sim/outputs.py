@@ -83,6 +83,18 @@ OUTPUT_SERIES: tuple[OutputSeries, ...] = (
                  "the flange-side wheel)", ("car", "wheelset", "side")),
     OutputSeries("qp_wheel", "-", "derailment factor Q/P per wheel, |Q| / P of the wheelset's "
                  "worse wheel (EN 14363 Y/Q; the reward's Q/P)", ("car", "wheelset")),
+    OutputSeries("wheelset_z", "m", "vertical displacement of the wheelset from its static "
+                 "position (contacts with free wheelsets: 'hertz', 'creep', 'linear')",
+                 ("car", "contact_wheelset")),
+    OutputSeries("wheelset_roll", "rad", "roll angle of the wheelset (free wheelsets)",
+                 ("car", "contact_wheelset")),
+    OutputSeries("rail_z", "m", "vertical displacement of the rail mass under each wheel from "
+                 "its static position (free wheelsets)", ("car", "contact_wheelset", "side")),
+    OutputSeries("wheelset_y", "m", "lateral displacement of the wheelset relative to the "
+                 "track at its contacts, + to the left ('creep': guided wheelsets)",
+                 ("car", "guided_wheelset")),
+    OutputSeries("wheelset_yaw", "rad", "yaw angle of the wheelset relative to the track "
+                 "(angle of attack; 'creep': guided wheelsets)", ("car", "guided_wheelset")),
 )
 
 SERIES = {s.name: s for s in OUTPUT_SERIES}
@@ -96,6 +108,7 @@ _FIXED_LABELS = {
 }
 N_DIRECTIONS = len(_FIXED_LABELS["direction"])
 _NUMBERED = {"car": "car", "span": "span", "wheelset": "ws", "contact_wheelset": "ws",
+             "guided_wheelset": "ws",
              "motor": "motor",
              "point": "point", "actuator": "actuator", "direction": "dir", "side": "side"}
 
@@ -180,26 +193,32 @@ class OutputSchema:
     @classmethod
     def build(cls, *, n_cars: int, n_motors: int, n_spans: int, n_points: int,
               n_wheelsets: int, n_actuators: int,
-              actuator_names: tuple[str, ...] = (), n_contact_wheelsets: int = 0) -> OutputSchema:
+              actuator_names: tuple[str, ...] = (), n_contact_wheelsets: int = 0,
+              n_guided_wheelsets: int = 0) -> OutputSchema:
         """The schema of a train of ``n_cars`` cars with ``n_motors`` motors,
-        ``n_points`` car-body measuring points, ``n_wheelsets`` wheelsets and
-        ``n_actuators`` actuators per car over ``n_spans`` spans."""
+        ``n_points`` car-body measuring points, ``n_wheelsets`` wheelsets (of which
+        ``n_contact_wheelsets`` free on contacts of their own and ``n_guided_wheelsets``
+        guided laterally by them) and ``n_actuators`` actuators per car over ``n_spans``
+        spans."""
         sizes = {"car": n_cars, "motor": n_motors, "span": n_spans, "direction": N_DIRECTIONS,
                  "point": n_points, "wheelset": n_wheelsets, "side": len(_FIXED_LABELS["side"]),
-                 "actuator": n_actuators, "contact_wheelset": n_contact_wheelsets}
+                 "actuator": n_actuators, "contact_wheelset": n_contact_wheelsets,
+                 "guided_wheelset": n_guided_wheelsets}
         return cls(tuple((k, int(n)) for k, n in sizes.items()), tuple(actuator_names))
 
     @classmethod
     def of_model(cls, shared, passages, n_cars: int, actuator_names: tuple[str, ...] = (),
-                 contact_wheelsets: int = 0) -> OutputSchema:
+                 contact_wheelsets: int = 0, guided_wheelsets: int = 0) -> OutputSchema:
         """The schema of a kernel model (``limenv.sim.assembly.build_kernel_model``: its
         ``SharedModel`` and ``PassageModel``) with ``contact_wheelsets`` wheelsets per car on
-        contacts of their own (``ContactModel.wheel_contacts``)."""
+        contacts of their own and ``guided_wheelsets`` of them guided laterally
+        (``ContactModel.wheel_contacts``, ``ContactModel.guided_wheelsets``)."""
         return cls.build(n_cars=n_cars, n_motors=shared.motor_dofs.shape[0],
                          n_spans=shared.midspan.shape[0], n_points=shared.obs_rows.shape[0],
                          n_wheelsets=shared.ws_iface.shape[0],
                          n_actuators=passages.B_act.shape[2], actuator_names=actuator_names,
-                         n_contact_wheelsets=contact_wheelsets)
+                         n_contact_wheelsets=contact_wheelsets,
+                         n_guided_wheelsets=guided_wheelsets)
 
     @cached_property
     def signals(self) -> dict[str, Signal]:

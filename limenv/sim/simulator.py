@@ -147,7 +147,8 @@ class BatchSimulator:
         self.contact_shared, self.contact_passages = contact_arrays
         self.schema = OutputSchema.of_model(
             self.shared, self.passages, base.n_cars, self.car.actuator_names,
-            self.contact.wheel_contacts(self.contact_passages))
+            self.contact.wheel_contacts(self.contact_passages),
+            self.contact.guided_wheelsets(self.contact_passages))
         self.layout = self.schema.layout
         self.state = initial_state(self.shared, self.passages, base.n_cars)
         self.ws = workspace_for(self.shared, self.passages, base.n_cars)

@@ -24,6 +24,8 @@ class ContactModel:
     state(B, n_cars, passage), scratch(B, n_cars, passage): zeroed arrays of a batch.
     wheel_contacts(passage): wheelsets per car with a contact force of their own (0 when
     the wheelsets follow the track), the ``contact_wheelset`` axis of the outputs.
+    guided_wheelsets(passage): wheelsets per car guided laterally by their contacts (the
+    ``guided_wheelset`` axis of the outputs; 0 by default).
     """
 
     name: str
@@ -39,6 +41,7 @@ class ContactModel:
     state: Callable[..., tuple]
     scratch: Callable[..., tuple]
     wheel_contacts: Callable[[Any], int]
+    guided_wheelsets: Callable[[Any], int] = lambda passage: 0
 
     def stack(self, per_passage: list[dict]) -> tuple:
         """The batch's ``Passage`` tuple from the passages' ``condense`` dicts."""
@@ -55,3 +58,13 @@ def wheelset_blocks(KB: np.ndarray, rows: np.ndarray) -> np.ndarray:
     """(n_ws, 2, 2) compliances ``n_i Khat_inv n_j`` of each wheelset's own pair of rows."""
     n_ws = rows.shape[0] // 2
     return (KB @ rows.T).reshape(n_ws, 2, n_ws, 2)[np.arange(n_ws), :, np.arange(n_ws), :]
+
+
+def free_wheelset_dofs(car) -> np.ndarray:
+    """(n_ws, 4) int64 indices of each free wheelset's vertical and roll DOF and of the rail
+    masses under its left and right wheels in the car's DOF (``car.dof_names``)."""
+    names = list(car.dof_names)
+    n_ws = len(car.wheelset_iface)
+    return np.array([[names.index(f"wheelset {w} z"), names.index(f"wheelset {w} roll"),
+                      names.index(f"rail {w} left z"), names.index(f"rail {w} right z")]
+                     for w in range(n_ws)], dtype=np.int64).reshape(n_ws, 4)

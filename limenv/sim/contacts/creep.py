@@ -11,17 +11,23 @@ from numba.extending import overload
 
 from limenv.numba_compat import is_named
 from limenv.sim.contacts import hertz
-from limenv.sim.contacts.base import ContactModel, wheelset_blocks
+from limenv.sim.contacts.base import ContactModel, free_wheelset_dofs, wheelset_blocks
 from limenv.sim.contacts.roles import contact_apply, contact_outputs, contact_update
 from limenv.sim.stages.contact import apply_contact_forces, contact_forces
-from limenv.sim.stages.creep import apply_creep_forces, creep_forces, creep_wheel_outputs
-from limenv.sim.stages.outputs import contact_wheel_outputs
+from limenv.sim.stages.creep import (
+    apply_creep_forces,
+    creep_forces,
+    creep_wheel_outputs,
+    guided_wheelset_outputs,
+)
+from limenv.sim.stages.outputs import contact_wheel_outputs, free_wheelset_outputs
 from limenv.vehicle.creep_car import build_creep_car
 
 
 class Shared(NamedTuple):
     G: float  # Hertz constant [m/N^(2/3)]
     tol: float  # contact force tolerance relative to the static wheel load
+    dofs: np.ndarray  # (n_ws, 4) int64 wheelset z, roll, rail left z, right z in the car DOF
     table: np.ndarray  # (n_tab, 4) contact functions r_L - r_R, delta_L, delta_R, roll
     y0: float  # first lateral displacement of the table [m]
     dy: float  # its spacing [m]
@@ -60,13 +66,15 @@ class Scratch(NamedTuple):
     P: np.ndarray  # (B, n_cars, nc) Hertz force of each wheel [N]
     Q: np.ndarray  # (B, n_cars, ncr) lateral rail force on each wheel [N]
     c: np.ndarray  # (B, 2, 4) Kalker's coefficients of a wheelset's wheels at their loads
+    y: np.ndarray  # (B, n_cars, n_ws) wheelset lateral displacement to the track [m]
+    psi: np.ndarray  # (B, n_cars, n_ws) wheelset yaw to the track [rad]
 
 
 def shared(car) -> Shared:
     creep = car.creep
     geo = creep.geometry(car.contact.wheel_radius)
     return Shared(G=float(car.contact.G), tol=float(car.contact.tol),
-                  table=np.ascontiguousarray(geo.table, dtype=float), y0=geo.y0, dy=geo.dy,
+                  dofs=free_wheelset_dofs(car), table=np.ascontiguousarray(geo.table, dtype=float), y0=geo.y0, dy=geo.dy,
                   r0=float(geo.wheel_radius), b=float(geo.half_spacing),
                   mu=float(creep.friction), clear=float(creep.flangeway_clearance),
                   kf=float(creep.flange_stiffness))
@@ -103,8 +111,10 @@ def state(B: int, n_cars: int, passage) -> State:
 
 def scratch(B: int, n_cars: int, passage) -> Scratch:
     nc = passage.rows.shape[1]
+    n_ws = passage.g_rows.shape[1] // 2
     return Scratch(r=np.zeros((B, n_cars, nc)), P=np.zeros((B, n_cars, nc)),
-                   Q=np.zeros((B, n_cars, passage.g_rows.shape[1])), c=np.zeros((B, 2, 4)))
+                   Q=np.zeros((B, n_cars, passage.g_rows.shape[1])), c=np.zeros((B, 2, 4)),
+                   y=np.zeros((B, n_cars, n_ws)), psi=np.zeros((B, n_cars, n_ws)))
 
 
 hertz.share_roles(Passage, apply=False, outputs=False)
@@ -130,11 +140,13 @@ def _update(cs, cp, cst, cw, kin):
 
 
 @overload(contact_outputs, inline="always")
-def _outputs(cs, cp, cst, cw, fk, ws_iface, half_spacing, P_static, row, lay):
+def _outputs(cs, cp, cst, cw, u, fk, ws_iface, half_spacing, P_static, row, lay):
     if is_named(cp, Passage):
-        def impl(cs, cp, cst, cw, fk, ws_iface, half_spacing, P_static, row, lay):
+        def impl(cs, cp, cst, cw, u, fk, ws_iface, half_spacing, P_static, row, lay):
             contact_wheel_outputs(fk, cw.P, ws_iface, P_static, row, lay)
             creep_wheel_outputs(cw.Q, cw.P, row, lay)
+            free_wheelset_outputs(u, cs.dofs, row, lay)
+            guided_wheelset_outputs(cw.y, cw.psi, row, lay)
         return impl
 
 
@@ -146,4 +158,5 @@ MODEL = ContactModel(
     Shared=Shared, Passage=Passage, State=State, Scratch=Scratch,
     shared=shared, condense=condense, state=state, scratch=scratch,
     wheel_contacts=lambda passage: passage.P0.shape[1],
+    guided_wheelsets=lambda passage: passage.P0.shape[1],
 )

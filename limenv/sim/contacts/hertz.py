@@ -10,7 +10,7 @@ import numpy as np
 from numba.extending import overload
 
 from limenv.numba_compat import is_named
-from limenv.sim.contacts.base import ContactModel, wheelset_blocks
+from limenv.sim.contacts.base import ContactModel, free_wheelset_dofs, wheelset_blocks
 from limenv.sim.contacts.roles import (
     contact_apply,
     contact_input,
@@ -19,13 +19,14 @@ from limenv.sim.contacts.roles import (
 )
 from limenv.sim.stages.contact import apply_contact_forces, contact_forces
 from limenv.sim.stages.contact import contact_input as rail_under_wheels
-from limenv.sim.stages.outputs import contact_wheel_outputs
+from limenv.sim.stages.outputs import contact_wheel_outputs, free_wheelset_outputs
 from limenv.vehicle.hertz_car import build_hertz_car
 
 
 class Shared(NamedTuple):
     G: float  # Hertz constant [m/N^(2/3)]
     tol: float  # contact force tolerance relative to the static wheel load
+    dofs: np.ndarray  # (n_ws, 4) int64 wheelset z, roll, rail left z, right z in the car DOF
 
 
 class Passage(NamedTuple):
@@ -48,7 +49,8 @@ class Scratch(NamedTuple):
 
 
 def shared(car) -> Shared:
-    return Shared(G=float(car.contact.G), tol=float(car.contact.tol))
+    return Shared(G=float(car.contact.G), tol=float(car.contact.tol),
+                  dofs=free_wheelset_dofs(car))
 
 
 def condense(car, Khat_inv: np.ndarray, Q: np.ndarray, speed: float) -> dict[str, np.ndarray]:
@@ -79,16 +81,17 @@ def _apply_impl(cs, cp, cst, cw, ws_iface, ubar, fc):
     apply_contact_forces(cst.f, cp.KB, cp.QKB, ubar, fc)
 
 
-def _outputs_impl(cs, cp, cst, cw, fk, ws_iface, half_spacing, P_static, row, lay):
+def _outputs_impl(cs, cp, cst, cw, u, fk, ws_iface, half_spacing, P_static, row, lay):
     contact_wheel_outputs(fk, cw.P, ws_iface, P_static, row, lay)
+    free_wheelset_outputs(u, cs.dofs, row, lay)
 
 
 def share_roles(cls: type, *, input: bool = True, apply: bool = True,
                 outputs: bool = True) -> None:
     """Implement this module's input, apply and outputs roles (those not switched off) for
     the passage tuple ``cls`` of another contact whose wheels press on their rails as here:
-    its tuples have the fields these roles read (passage ``KB``, ``QKB``; state ``f``;
-    scratch ``r``, ``P``)."""
+    its tuples have the fields these roles read (shared ``dofs``; passage ``KB``, ``QKB``;
+    state ``f``; scratch ``r``, ``P``)."""
 
     if input:
         @overload(contact_input, inline="always")
@@ -103,7 +106,7 @@ def share_roles(cls: type, *, input: bool = True, apply: bool = True,
 
     if outputs:
         @overload(contact_outputs, inline="always")
-        def _outputs(cs, cp, cst, cw, fk, ws_iface, half_spacing, P_static, row, lay):
+        def _outputs(cs, cp, cst, cw, u, fk, ws_iface, half_spacing, P_static, row, lay):
             return _outputs_impl if is_named(cp, cls) else None
 
 

@@ -25,14 +25,14 @@ from numba.extending import overload
 
 from limenv.numba_compat import is_named
 from limenv.sim.contacts import hertz
-from limenv.sim.contacts.base import ContactModel
+from limenv.sim.contacts.base import ContactModel, free_wheelset_dofs
 from limenv.sim.contacts.roles import contact_input, contact_update
 from limenv.sim.stages.contact import contact_input as rail_under_wheels
 from limenv.vehicle.hertz_car import build_hertz_car
 
 
 class Shared(NamedTuple):
-    pass
+    dofs: np.ndarray  # (n_ws, 4) int64 wheelset z, roll, rail left z, right z in the car DOF
 
 
 class Passage(NamedTuple):
@@ -106,6 +106,6 @@ MODEL = ContactModel(
     car_args=lambda s: (s.vehicle, s.load, s.hertz),
     build_car=build_hertz_car,
     Shared=Shared, Passage=Passage, State=hertz.State, Scratch=hertz.Scratch,
-    shared=lambda car: Shared(), condense=condense, state=hertz.state, scratch=hertz.scratch,
+    shared=lambda car: Shared(dofs=free_wheelset_dofs(car)), condense=condense, state=hertz.state, scratch=hertz.scratch,
     wheel_contacts=lambda passage: passage.P0.shape[1],
 )

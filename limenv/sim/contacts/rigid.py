@@ -60,9 +60,9 @@ def _update(cs, cp, cst, cw, kin):
 
 
 @overload(contact_outputs, inline="always")
-def _outputs(cs, cp, cst, cw, fk, ws_iface, half_spacing, P_static, row, lay):
+def _outputs(cs, cp, cst, cw, u, fk, ws_iface, half_spacing, P_static, row, lay):
     if is_named(cp, Passage):
-        def impl(cs, cp, cst, cw, fk, ws_iface, half_spacing, P_static, row, lay):
+        def impl(cs, cp, cst, cw, u, fk, ws_iface, half_spacing, P_static, row, lay):
             wheel_outputs(fk, ws_iface, half_spacing, P_static, row, lay)
         return impl
 

@@ -31,8 +31,12 @@ Arguments beyond ``cs, cp, cst, cw``:
   ws_iface)``: the iterate's car DOF, the previous step's DOF and velocities, the interface
   displacements, ``G q`` and its slope, the track input, the on-bridge flags, the
   irregularity slopes, the speed and Newmark's ``a1``.
-- ``contact_outputs(..., fk, ws_iface, half_spacing, P_static, row, lay)``: the interface
-  forces of the accepted step, the static wheel loads, the output row and its ``Layout``.
+- ``contact_outputs(..., u, fk, ws_iface, half_spacing, P_static, row, lay)``: the car DOF
+  and the interface forces of the accepted step, the static wheel loads, the output row
+  and its ``Layout``.
+
+A role writes into an array of a tuple through a name of its own or by passing it on
+(``f = cst.f; f[i] = x``), never as ``cst.f[i] = x`` (``limenv.numba_compat.row_view``).
 """
 
 from __future__ import annotations
@@ -53,5 +57,5 @@ def contact_update(cs, cp, cst, cw, kin):
     raise NotImplementedError(_ONLY_COMPILED)
 
 
-def contact_outputs(cs, cp, cst, cw, fk, ws_iface, half_spacing, P_static, row, lay):
+def contact_outputs(cs, cp, cst, cw, u, fk, ws_iface, half_spacing, P_static, row, lay):
     raise NotImplementedError(_ONLY_COMPILED)

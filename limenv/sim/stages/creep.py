@@ -84,6 +84,7 @@ def creep_forces(cs, cp, cst, cw, kin):
     # every array this stage writes is taken out of its tuple first: a write through an
     # attribute of a tuple that the step built (``row_view``) does not reach the array
     cr_cols, cr_vals, cr_f, cr_c, cr_Q, b = cp.cols, cp.vals, cst.g, cw.c, cw.Q, cs.b
+    cr_y, cr_psi = cw.y, cw.psi
     change = 0.0
     for c in range(cr_f.shape[0]):
         for w in range(cr_f.shape[1] // 2):
@@ -107,6 +108,8 @@ def creep_forces(cs, cp, cst, cw, kin):
             PR = cw.P[c, 2 * w + 1]
             _scaled(cp.coef[w, 0], PL, cp.P0[w, 0], cr_c[0])
             _scaled(cp.coef[w, 1], PR, cp.P0[w, 1], cr_c[1])
+            cr_y[c, w] = y
+            cr_psi[c, w] = p_u - slope
             fy, mz, ql, qr = wheelset_guidance(y, p_u - slope, yd, pd, v, cs.r0, b, PL, PR,
                                                cr_c[0], cr_c[1], cs.mu, cs.clear, cs.kf,
                                                cs.y0, cs.dy, cs.table)
@@ -141,3 +144,16 @@ def creep_wheel_outputs(cr_Q, ct_P, row, lay):
                 worst = max(worst, r)
                 row[lay.wheel_lateral_force + 2 * (c * nws + w) + s] = -cr_Q[c, k]
             row[lay.qp_wheel + c * nws + w] = worst
+
+
+@njit(cache=True, inline="always")
+def guided_wheelset_outputs(y, psi, row, lay):
+    """The guided wheelsets' lateral displacement and yaw relative to the track (``y``,
+    ``psi``: n_cars, n_ws, as the accepted iterate of ``creep_forces`` left them), written
+    car-major."""
+    n_cars = y.shape[0]
+    nws = y.shape[1]
+    for c in range(n_cars):
+        for w in range(nws):
+            row[lay.wheelset_y + c * nws + w] = y[c, w]
+            row[lay.wheelset_yaw + c * nws + w] = psi[c, w]

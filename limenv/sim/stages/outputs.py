@@ -162,3 +162,19 @@ def contact_wheel_outputs(fk, ct_P, ws_iface, P_static, row, lay):
                 row[lay.contact_loss + 2 * j + s] = 1.0 if off else 0.0
                 lost += 1 if off else 0
     return lost
+
+
+@njit(cache=True, inline="always")
+def free_wheelset_outputs(u, dofs, row, lay):
+    """The free wheelsets' vertical displacement and roll and the rail masses' vertical
+    displacement under each wheel, from the car DOF ``u`` at the indices ``dofs`` (n_ws, 4:
+    wheelset z, roll, rail left z, rail right z), written car-major."""
+    n_cars = u.shape[0]
+    nws = dofs.shape[0]
+    for c in range(n_cars):
+        for w in range(nws):
+            j = c * nws + w
+            row[lay.wheelset_z + j] = u[c, dofs[w, 0]]
+            row[lay.wheelset_roll + j] = u[c, dofs[w, 1]]
+            row[lay.rail_z + 2 * j] = u[c, dofs[w, 2]]
+            row[lay.rail_z + 2 * j + 1] = u[c, dofs[w, 3]]
