@@ -113,13 +113,47 @@ def split_wheel_loads(force_z, moment_roll, half_spacing: float):
     return 0.5 * (-fz - mr / half_spacing), 0.5 * (-fz + mr / half_spacing)
 
 
+def sway_and_yaw_modes(placed: list[tuple[RigidBody, float]], n_free: int) -> np.ndarray:
+    """(n_free, 2) the free DOF of a rigid lateral translation and of a rigid yaw rotation
+    about the vertical axis at x = 0 of every body in ``placed`` (each with the x of its centre
+    from the car centre [m]): the motions a car with no static lateral stiffness to the track
+    (the creep car, whose wheelsets are held laterally only by the contact) makes freely."""
+    modes = np.zeros((n_free, 2))
+    for body, x in placed:
+        iy, _, iyaw, _, _ = body.coords
+        if 0 <= iy < n_free:
+            modes[iy] = (1.0, x)  # y_b = Y + x psi
+        if 0 <= iyaw < n_free:
+            modes[iyaw, 1] = 1.0
+    return modes
+
+
 def _static_interface_forces(asm: Assembly, n_free: int, load_u: np.ndarray,
-                             load_w: np.ndarray) -> np.ndarray:
+                             load_w: np.ndarray, free_modes: np.ndarray | None = None
+                             ) -> np.ndarray:
     """Force on the track in static equilibrium on a rigid track (w = 0) under external loads
     load_u on the free and load_w on the prescribed bodies: solve K u_s = load_u; each prescribed
-    body passes its own load and the suspension force -K_uw^T u_s on to the track."""
+    body passes its own load and the suspension force -K_uw^T u_s on to the track.
+
+    free_modes (n_free, r): a basis of the null space of K (motions with no static stiffness,
+    ``sway_and_yaw_modes``). The equilibrium then exists only for loads that do no work on them
+    (checked) and holds for u_s plus any of them; the bordered system
+    [[K, N], [N^T, 0]] [u_s, lam] = [load_u, 0] picks the one with N^T u_s = 0. The force on the
+    track does not depend on the choice: the modes strain no spring (K_uw^T N = 0)."""
     blocks = asm.partition(n_free)
-    u_static = np.linalg.solve(blocks["K"], load_u)
+    if free_modes is None:
+        u_static = np.linalg.solve(blocks["K"], load_u)
+        return load_w - blocks["K_uw"].T @ u_static
+    N = np.asarray(free_modes, dtype=float)
+    work = N.T @ load_u
+    scale = np.linalg.norm(load_u) * np.linalg.norm(N, axis=0)
+    if np.any(np.abs(work) > 1e-12 * scale):
+        raise ValueError(f"the static loads do work {work.tolist()} on the motions without "
+                         "static stiffness: the car has no static equilibrium on the track")
+    r = N.shape[1]
+    N = N * np.abs(blocks["K"]).max()  # the constraint rows on the scale of K
+    bordered = np.block([[blocks["K"], N], [N.T, np.zeros((r, r))]])
+    u_static = np.linalg.solve(bordered, np.concatenate([load_u, np.zeros(r)]))[:n_free]
     return load_w - blocks["K_uw"].T @ u_static
 
 

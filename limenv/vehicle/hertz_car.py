@@ -29,6 +29,7 @@ from limenv.vehicle.car import (
     _lim_car_springs,
     _static_interface_forces,
     build_car,
+    sway_and_yaw_modes,
 )
 from limenv.vehicle.config import VehicleConfig
 from limenv.vehicle.contact import HertzContact
@@ -115,7 +116,12 @@ def elastic_car(cfg: VehicleConfig | None, load: str, contact: HertzContact | No
     for bogie, plate in zip(bogies, plates, strict=True):
         lim_u[bogie.coords[3]] -= cfg.lim.design_force
         lim_w[plate.coords[3] - n_free] += cfg.lim.design_force
-    f_static = _static_interface_forces(asm, n_free, gravity_u + lim_u, lim_w)
+    free_modes = None
+    if guided is not None:  # the contact holds the wheelsets laterally only in motion
+        placed = [(body, 0.0), *zip(bogies, cfg.bogie_offsets(), strict=True),
+                  *zip(wheelsets, cfg.axle_offsets(), strict=True)]
+        free_modes = sway_and_yaw_modes(placed, n_free)
+    f_static = _static_interface_forces(asm, n_free, gravity_u + lim_u, lim_w, free_modes)
 
     extra = [f"wheelset {l} {m}" for l in range(n_ws) for m in ("z", "roll")]
     extra += [f"rail {l} {side} z" for l in range(n_ws) for side, _ in SIDES]
