@@ -2,17 +2,29 @@
 
 from __future__ import annotations
 
+import sys
+
 from limenv.cli._output import print_json
 from limenv.cli._track import add_track_arguments
 from limenv.sim.config import DEFAULT_SPECTRUM
 from limenv.sim.passage import PAPER_TABLE, run_passage, scenario_from, summary_row
+from limenv.sim.simulator import SimulationError
 from limenv.vehicle import LOAD_CASES
+
+EXIT_STOPPED = 3  # the passage stopped on a physical failure; the outputs cover it to the stop
+EXIT_STATUS_TEXT = (
+    "exit status: 0 the passage ran to its end; 2 a bad option or scenario (refused before "
+    "any simulation, nothing written); 3 the passage stopped on a physical failure (motor "
+    "struck the reaction plate, wheel-rail contact or LIM iteration did not converge, "
+    "non-finite state): one line on stderr says which and when, and the maxima, the JSON "
+    "(its 'status' and 'stopped'), --history and --rerun cover the passage up to the stop.")
 
 
 def register(subparsers) -> None:
     p = subparsers.add_parser("simulate", help="one passage of the train, its maxima",
                               description="Simulate one passive passage of the train over "
-                                          "the bridge and print its maxima and indices.")
+                                          "the bridge and print its maxima and indices.",
+                              epilog=EXIT_STATUS_TEXT)
     p.add_argument("--speed", type=float, default=70.0, help="train speed in km/h (default 70)")
     p.add_argument("--load", default="AW2", choices=LOAD_CASES, help="load case (default AW2)")
     add_track_arguments(p, spectrum_default=None, band=None,
@@ -31,8 +43,9 @@ def register(subparsers) -> None:
     p.add_argument("--rerun", metavar="PATH", default=None,
                    help="also write a rerun recording of the passage to PATH")
     p.add_argument("--history", metavar="PATH", default=None,
-                   help="write every output series of the passage to PATH: Parquet, or CSV "
-                        "when PATH ends in .csv (columns and units: README, file metadata)")
+                   help="write every output series of the passage to PATH: Parquet when PATH "
+                        "ends in .parquet, CSV when it ends in .csv (columns and units: "
+                        "README, file metadata); checked writable before the passage runs")
     p.add_argument("--history-rate", metavar="HZ", type=float, default=None,
                    help="history rows per second (default: every physics step); must divide "
                         "1/dt")
@@ -60,12 +73,17 @@ def run(args) -> int:
     if args.history:
         from limenv.sim.history import check_history_path, history_stride
 
-        check_history_path(args.history)
+        check_history_path(args.history, "--history")
         history_stride(scenario.dt, args.history_rate)
     elif args.history_rate is not None:
         raise ValueError("--history-rate needs --history PATH")
-    results = run_passage(scenario, args.seed)
+    stopped = None
+    try:
+        results = run_passage(scenario, args.seed)
+    except SimulationError as exc:  # keep what ran: maxima, history and recording to the stop
+        results, stopped = exc.results, str(exc)
     row = summary_row(results, args.seed)
+    row["status"] = int(results.status)
     if args.history:
         results.write_history(args.history, rate_hz=args.history_rate, seed=args.seed)
         row["history"] = args.history
@@ -76,10 +94,19 @@ def run(args) -> int:
         row["rerun"] = args.rerun
     if args.json:
         print_json(row)
-        return 0
+    else:
+        _print_table(scenario, results, row, args.seed)
+    if stopped is not None:
+        print(f"limenv simulate: {stopped} (the outputs cover the passage up to the stop)",
+              file=sys.stderr)
+        return EXIT_STOPPED
+    return 0
+
+
+def _print_table(scenario, results, row, seed) -> None:
     column = 0 if scenario.load == "AW2" else 1
     print(f"passage at {scenario.speed_kmh:g} km/h, {scenario.load}, {scenario.n_cars} cars, "
-          f"irregularity {_irregularity_text(scenario, args.seed)}, band "
+          f"irregularity {_irregularity_text(scenario, seed)}, band "
           f"{_band_text(scenario)}, short waves {scenario.short_wave}, "
           f"contact {scenario.contact}, "
           f"{scenario.bridge.n_modes} modes ({len(results.passage.kept_mode_numbers)} on the "
@@ -98,7 +125,6 @@ def run(args) -> int:
                 "iso2631_lateral_ms2", "lateral_wheelset_force_kN", "prudhomme_limit_kN",
                 "derailment_factor_proportional", "gap_min_mm", "gap_max_mm"):
         print(f"{key:40s} {row[key]:10.4g}")
-    return 0
 
 
 def _band_text(scenario) -> str:

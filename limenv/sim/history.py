@@ -18,6 +18,7 @@ import csv
 import json
 import math
 import os
+import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -29,24 +30,45 @@ CSV_DIGITS = 10  # significant digits of the CSV numbers
 FORMATS = ("parquet", "csv")
 
 
-def history_format(path) -> str:
-    """'csv' for a path ending in .csv, else 'parquet'."""
-    return "csv" if str(path).lower().endswith(".csv") else "parquet"
+SUFFIXES = {".parquet": "parquet", ".csv": "csv"}  # file name ending -> format
 
 
-def check_history_path(path) -> Path:
-    """Refuse, before any simulation, a path that cannot be written or a Parquet path
-    without pyarrow."""
+def history_format(path, name: str = "history") -> str:
+    """'csv' for a path ending in .csv, 'parquet' for .parquet (either case); any other
+    ending is refused (ValueError naming ``name``), not written in a format it does not say."""
+    suffix = Path(path).suffix.lower()
+    if suffix not in SUFFIXES:
+        accepted = " or ".join(SUFFIXES)
+        raise ValueError(f"{name}: the file name must end in {accepted} (the format it is "
+                         f"written in), got {str(path)!r}")
+    return SUFFIXES[suffix]
+
+
+def check_history_path(path, name: str = "history") -> Path:
+    """Refuse, before any simulation, a path that cannot be written, of an unknown format or
+    a Parquet path without pyarrow; messages name the option ``name``. Writability is probed
+    by creating (and removing) a file in the target folder, as the writer does."""
     p = Path(path)
+    fmt = history_format(p, name)
     if p.is_dir():
-        raise ValueError(f"history must be a file path, got the directory {str(p)!r}")
-    if not p.parent.exists():
-        raise ValueError(f"history: the folder {str(p.parent)!r} does not exist")
-    if history_format(p) == "parquet":
+        raise ValueError(f"{name} must be a file path, got the directory {str(p)!r}")
+    folder = p.parent
+    if not folder.exists():
+        raise ValueError(f"{name}: the folder {str(folder)!r} does not exist")
+    if not folder.is_dir():
+        raise ValueError(f"{name}: {str(folder)!r} is a file, not a folder")
+    try:
+        fd, probe = tempfile.mkstemp(prefix=f".{p.name}.probe-", dir=folder)
+    except OSError as exc:
+        raise ValueError(f"{name}: cannot write in the folder {str(folder)!r} "
+                         f"({exc.strerror})") from None
+    os.close(fd)
+    os.unlink(probe)
+    if fmt == "parquet":
         try:
             import pyarrow  # noqa: F401
         except ImportError:
-            raise ValueError("history: writing Parquet needs pyarrow (pip install "
+            raise ValueError(f"{name}: writing Parquet needs pyarrow (pip install "
                              "'limenv[sweep]'), or give a path ending in .csv") from None
     return p
 
@@ -105,7 +127,7 @@ def history_arrays(results, stride: int = 1) -> dict[str, np.ndarray]:
 
 def write_history(results, path, *, rate_hz: float | None = None, seed: int | None = None,
                   csv_digits: int = CSV_DIGITS) -> Path:
-    """Write the passage's history to ``path`` (.csv: CSV, else Parquet); returns the path.
+    """Write the passage's history to ``path`` (.parquet: Parquet, .csv: CSV); returns the path.
 
     Written to a temporary file next to ``path`` and renamed, so a failed write leaves no
     partial file.

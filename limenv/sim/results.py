@@ -110,7 +110,7 @@ class Results:
 
     def write_history(self, path, *, rate_hz: float | None = None,
                       seed: int | None = None):
-        """Write the time histories to ``path`` (Parquet, or CSV for .csv); see
+        """Write the time histories to ``path`` (Parquet for .parquet, CSV for .csv); see
         ``limenv.sim.history``."""
         from limenv.sim.history import write_history
 
