@@ -59,48 +59,134 @@ META_KEYS = ("n_timesteps", "policy", "n_envs", "normalize", "velocity_estimate"
 ACTIVATIONS = {"tanh": torch.nn.Tanh, "relu": torch.nn.ReLU, "elu": torch.nn.ELU}
 
 
+def _opt(default, text: str, choices: tuple | None = None):
+    """A field of ``Args``: its default and the command line's help (and choices)."""
+    meta = {"help": text, "choices": choices}
+    if isinstance(default, dict):
+        return field(default_factory=dict, metadata=meta)
+    return field(default=default, metadata=meta)
+
+
 @dataclass
 class Args:
-    algo: str = "ppo"  # ppo, sac or td3
-    control: str = "suspension"  # suspension, motor or both
-    total_timesteps: int | None = None  # None: n_timesteps of the YAML entry
-    seed: int = 0  # training seed (networks and the irregularity streams)
-    n_envs: int | None = None  # None: n_envs of the YAML entry
-    env_kwargs: dict = field(default_factory=dict)  # JSON, updates the YAML env_kwargs
-    residual: str | None = None  # "skyhook": the policy's action is added to the skyhook's
-    frame_stack: int | None = None  # observations stacked (VecFrameStack); None: the YAML's
-    hyperparams: str | None = None  # YAML file; None: agents/hyperparams/<algo>.yml
-    eval_freq: int = 50_000  # environment steps between held-out evaluations
-    n_eval_episodes: int = 8  # held-out passages per evaluation (one per seed)
-    eval_seed: int = 10_000  # first held-out irregularity seed
-    log_dir: str = "logs"  # parent of the run folder
-    run_name: str | None = None  # None: <algo>_<control>_s<seed>_<time>
-    resume: str | None = None  # run folder to continue (its config; other args ignored)
-    num_threads: int = 1  # torch threads
-    progress_bar: bool = True
-    verbose: int = 0
+    algo: str = _opt("ppo", "algorithm", tuple(ALGOS))
+    control: str = _opt("suspension", "what the policy commands", tuple(CONTROL_MODES))
+    total_timesteps: int | None = _opt(None, "environment steps in all (default: n_timesteps "
+                                       "of the YAML entry); with --resume the new total")
+    seed: int = _opt(0, "training seed (networks and the irregularity streams)")
+    n_envs: int | None = _opt(None, "environments stepped together (default: n_envs of the "
+                              "YAML entry)")
+    env_kwargs: dict = _opt({}, 'scenario keyword arguments of LimBridge-v0 as a JSON object, '
+                            'updating the YAML entry\'s env_kwargs, e.g. \'{"n_cars": 2}\'')
+    residual: str | None = _opt(None, "the policy's action is added to this controller's "
+                                "(default: none, or the YAML entry's)", ("skyhook",))
+    frame_stack: int | None = _opt(None, "observations stacked (VecFrameStack; default: the "
+                                   "YAML entry's, else 1)")
+    hyperparams: str | None = _opt(None, "YAML file of hyperparameters (default: "
+                                   "agents/hyperparams/<algo>.yml)")
+    eval_freq: int = _opt(50_000, "environment steps between held-out evaluations")
+    n_eval_episodes: int = _opt(8, "held-out passages per evaluation (one per seed)")
+    eval_seed: int = _opt(10_000, "first held-out irregularity seed")
+    log_dir: str = _opt("logs", "parent folder of the run folder")
+    run_name: str | None = _opt(None, "run folder name (default: "
+                                "<algo>_<control>_s<seed>_<time>)")
+    resume: str | None = _opt(None, "run folder to continue (its config; the other options "
+                              "but --total-timesteps, --num-threads, --progress-bar and "
+                              "--verbose are ignored)")
+    num_threads: int = _opt(1, "torch threads")
+    progress_bar: bool = _opt(True, "show a progress bar")
+    verbose: int = _opt(0, "SB3 verbosity (0, 1 or 2)", (0, 1, 2))
+
+
+# the integer options that must be at least 1 (None where the YAML entry decides)
+POSITIVE = ("total_timesteps", "n_envs", "frame_stack", "eval_freq", "n_eval_episodes",
+            "num_threads")
+
+
+class UsageError(ValueError):
+    """A bad input of the command line (or of ``Args``), found before anything is created."""
+
+
+class _HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """The module docstring as it is, and every option's default (where its help does not
+    already say what None means)."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if action.default is None or "default" in text or action.default is argparse.SUPPRESS:
+            return text
+        return f"{text} (default: %(default)s)"
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):
+        """One line on stderr, status 2 (argparse adds the whole usage)."""
+        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+
+
+def _flag(name: str) -> str:
+    return "--" + name.replace("_", "-")
+
+
+def _json_object(text: str) -> dict:
+    try:
+        value = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise argparse.ArgumentTypeError(f"not JSON ({exc}): {text!r}") from None
+    if not isinstance(value, dict):
+        raise argparse.ArgumentTypeError(f"must be a JSON object, e.g. '{{\"n_cars\": 2}}', "
+                                         f"got {text!r}")
+    return value
 
 
 def parse_args(argv=None) -> Args:
-    p = argparse.ArgumentParser(prog="python -m agents.train",
-                                description=__doc__.splitlines()[0])
+    p = _Parser(prog="python -m agents.train", description=__doc__,
+                formatter_class=_HelpFormatter)
     for f in dataclasses.fields(Args):
-        flag = "--" + f.name.replace("_", "-")
         default = f.default_factory() if f.default_factory is not dataclasses.MISSING else f.default
+        meta = {"help": f.metadata["help"], "default": default}
+        if f.metadata["choices"] is not None:
+            meta["choices"] = f.metadata["choices"]
         if f.type == "bool":
-            p.add_argument(flag, action=argparse.BooleanOptionalAction, default=default)
+            p.add_argument(_flag(f.name), action=argparse.BooleanOptionalAction, **meta)
         elif f.name == "env_kwargs":
-            p.add_argument(flag, type=json.loads, default=default,
-                           help='JSON, e.g. \'{"n_cars": 2}\'')
+            p.add_argument(_flag(f.name), type=_json_object, metavar="JSON", **meta)
         else:
             kind = {"int": int, "int | None": int, "str": str, "str | None": str}[f.type]
-            p.add_argument(flag, type=kind, default=default)
+            p.add_argument(_flag(f.name), type=kind, **meta)
     args = Args(**vars(p.parse_args(argv)))
-    if args.algo not in ALGOS:
-        p.error(f"--algo must be one of {', '.join(ALGOS)}, got {args.algo!r}")
-    if args.control not in CONTROL_MODES:
-        p.error(f"--control must be one of {', '.join(CONTROL_MODES)}, got {args.control!r}")
+    try:
+        check_args(args)
+    except UsageError as exc:
+        p.error(str(exc))
     return args
+
+
+def check_args(args: Args) -> None:
+    """Refuse (UsageError naming the option) what ``parse_args`` lets through or a caller of
+    ``train`` built: choices, counts below 1, a run folder to resume that is not one."""
+    for name in ("algo", "control", "residual", "verbose"):
+        value, choices = getattr(args, name), Args.__dataclass_fields__[name].metadata["choices"]
+        if value is not None and value not in choices:
+            raise UsageError(f"{_flag(name)} must be one of "
+                             f"{', '.join(map(str, choices))}, got {value!r}")
+    for name in POSITIVE:
+        value = getattr(args, name)
+        if value is not None and (not isinstance(value, int) or value < 1):
+            raise UsageError(f"{_flag(name)} must be an integer >= 1, got {value!r}")
+    if not isinstance(args.env_kwargs, dict):
+        raise UsageError(f"--env-kwargs must be a JSON object, got {args.env_kwargs!r}")
+    if args.hyperparams is not None and not Path(args.hyperparams).is_file():
+        raise UsageError(f"--hyperparams: no file {args.hyperparams!r}")
+    if args.resume is not None:
+        run = Path(args.resume)
+        if not run.is_dir():
+            raise UsageError(f"--resume: no run folder {args.resume!r}")
+        missing = [n for n in ("config.json", "model.zip") if not (run / n).is_file()]
+        if missing:
+            raise UsageError(f"--resume: {args.resume!r} holds no {' and no '.join(missing)}"
+                             " (not a run folder of agents.train, or one that has saved no "
+                             "checkpoint yet)")
 
 
 def load_hyperparams(args: Args) -> dict:
@@ -110,20 +196,17 @@ def load_hyperparams(args: Args) -> dict:
         table = yaml.safe_load(fh)
     try:
         hp = dict(table[ENV_ID][args.control])
-    except KeyError:
-        raise SystemExit(f"{path} has no entry {ENV_ID} / {args.control}") from None
+    except (KeyError, TypeError):
+        raise UsageError(f"--hyperparams: {path} has no entry {ENV_ID} / {args.control}"
+                         ) from None
     hp["env_kwargs"] = {**hp.get("env_kwargs", {}), **args.env_kwargs, "control": args.control}
     if args.n_envs is not None:
         hp["n_envs"] = args.n_envs
     if args.residual is not None:
-        if args.residual != "skyhook":
-            raise SystemExit(f"--residual must be 'skyhook', got {args.residual!r}")
         hp["residual"] = args.residual
     if args.total_timesteps is not None:
         hp["n_timesteps"] = args.total_timesteps
     if args.frame_stack is not None:
-        if args.frame_stack < 1:
-            raise SystemExit(f"--frame-stack must be >= 1, got {args.frame_stack}")
         hp["frame_stack"] = args.frame_stack
     return hp
 
@@ -201,13 +284,16 @@ class HeldOutEval(BaseCallback):
                                          norm_reward=False)
         self.best = -np.inf
         self.last = float("nan")
+        self.last_timesteps = -1  # the steps of the last row of the learning curve
         self.eval_s = 0.0  # wall time spent in evaluations by this call [s]
         self.eval_cpu_s = 0.0  # and the CPU time of this process in them [s]
         self.next_eval = 0
         self.t0 = t0
         rows = _read_curve(run)
-        if rows:  # resumed: keep the best so far and count wall time on
+        if rows:  # resumed: keep the best and the last so far and count wall time on
             self.best = max(float(r["eval_return_mean"]) for r in rows)
+            self.last = float(rows[-1]["eval_return_mean"])
+            self.last_timesteps = int(rows[-1]["timesteps"])
             self.t0 = t0 - float(rows[-1]["wall_s"])
 
     def _on_training_start(self) -> None:
@@ -239,6 +325,7 @@ class HeldOutEval(BaseCallback):
                "skyhook_return_mean": self.references.get("skyhook", float("nan"))}
         _append_curve(self.run, row)
         self.last = row["eval_return_mean"]
+        self.last_timesteps = row["timesteps"]
         save_checkpoint(self.model, self.run, "")
         if row["eval_return_mean"] > self.best:
             self.best = row["eval_return_mean"]
@@ -328,46 +415,66 @@ def references(hp: dict, args: Args) -> dict[str, float]:
     return out
 
 
-def setup_run(args: Args, command: str) -> tuple[Path, dict]:
-    """New run folder with its config, or the resumed one's."""
+def plan_run(args: Args) -> tuple[Path, dict]:
+    """The run folder and its config, new or the resumed one's; checks the scenario on a
+    probe environment and creates nothing (UsageError for a bad input)."""
+    check_args(args)
     if args.resume:
         run = Path(args.resume)
         config = read_config(run)
         if args.total_timesteps is not None:
             config["hyperparams"]["n_timesteps"] = args.total_timesteps
-    else:
-        hp = load_hyperparams(args)
-        kind = args.control + ("_residual" if hp.get("residual") else "")
-        name = args.run_name or f"{args.algo}_{kind}_s{args.seed}_" \
-                                f"{time.strftime('%Y%m%d-%H%M%S')}"
-        run = Path(args.log_dir) / name
-        run.mkdir(parents=True, exist_ok=False)
+        return run, config
+    hp = load_hyperparams(args)
+    kind = args.control + ("_residual" if hp.get("residual") else "")
+    name = args.run_name or f"{args.algo}_{kind}_s{args.seed}_" \
+                            f"{time.strftime('%Y%m%d-%H%M%S')}"
+    run = Path(args.log_dir) / name
+    if run.exists():
+        raise UsageError(f"--run-name: the run folder {str(run)!r} exists already (continue it "
+                         f"with --resume {run})")
+    try:
         probe = LimBridgeSB3VecEnv(num_envs=1, parallel=False, **env_kwargs_of(hp))
-        cfg, labels = _env_parts(probe)
-        residual = Skyhook.for_env(probe).params if hp.get("residual") == "skyhook" else None
-        probe.close()
-        config = {"env_id": ENV_ID, "algo": args.algo, "control": args.control,
-                  "seed": args.seed, "hyperparams": hp, "env_kwargs": hp["env_kwargs"],
-                  "velocity_estimate": bool(hp.get("velocity_estimate", False)),
-                  "residual": residual,
-                  "eval_seed": args.eval_seed, "n_eval_episodes": args.n_eval_episodes,
-                  "eval_freq": args.eval_freq,
-                  "observation": {"labels": list(labels), "n_cars": cfg.scenario.n_cars,
-                                  "ctrl_dt": cfg.ctrl_dt}}
+    except (ValueError, TypeError) as exc:
+        raise UsageError(f"--env-kwargs (over the YAML entry's env_kwargs): {exc}") from None
+    cfg, labels = _env_parts(probe)
+    residual = Skyhook.for_env(probe).params if hp.get("residual") == "skyhook" else None
+    probe.close()
+    config = {"env_id": ENV_ID, "algo": args.algo, "control": args.control,
+              "seed": args.seed, "hyperparams": hp, "env_kwargs": hp["env_kwargs"],
+              "velocity_estimate": bool(hp.get("velocity_estimate", False)),
+              "residual": residual,
+              "eval_seed": args.eval_seed, "n_eval_episodes": args.n_eval_episodes,
+              "eval_freq": args.eval_freq,
+              "observation": {"labels": list(labels), "n_cars": cfg.scenario.n_cars,
+                              "ctrl_dt": cfg.ctrl_dt}}
+    return run, config
+
+
+def create_run(run: Path, config: dict, args: Args, command: str) -> None:
+    """Write the run folder's config, arguments (a new run) and command line."""
+    if not args.resume:
+        try:
+            run.mkdir(parents=True, exist_ok=False)
+        except OSError as exc:
+            raise UsageError(f"--log-dir: cannot create the run folder {str(run)!r} "
+                             f"({exc.strerror})") from None
         with open(run / "args.json", "w") as fh:
             json.dump(dataclasses.asdict(args), fh, indent=2)
     with open(run / "config.json", "w") as fh:
         json.dump(config, fh, indent=2)
     with open(run / "command.txt", "a") as fh:
         fh.write(command + "\n")
-    return run, config
 
 
 def train(args: Args, command: str = "") -> Path:
-    """Train (or resume) and return the run folder; ``command`` goes to command.txt."""
+    """Train (or resume) and return the run folder; ``command`` goes to command.txt.
+
+    Every input is checked, the environments and the model built, before the run folder
+    is created or touched: a bad input (``UsageError``) leaves nothing behind."""
     torch.set_num_threads(args.num_threads)
     t0 = time.time()
-    run, config = setup_run(args, command or repr(args))
+    run, config = plan_run(args)
     hp = config["hyperparams"]
     if args.resume:  # the run's own evaluation settings
         for k in ("eval_seed", "n_eval_episodes", "eval_freq"):
@@ -376,7 +483,8 @@ def train(args: Args, command: str = "") -> Path:
     seed = config["seed"]
     venv = VecMonitor(make_venv(hp, hp["n_envs"]))
     if args.resume:
-        venv = VecNormalize.load(str(run / "vecnormalize.pkl"), venv)
+        if (run / "vecnormalize.pkl").exists():
+            venv = VecNormalize.load(str(run / "vecnormalize.pkl"), venv)
         model = algo.load(run / "model.zip", env=venv, device="cpu")
         # fresh irregularity streams for the continued training
         seed = seed + model.num_timesteps
@@ -391,6 +499,7 @@ def train(args: Args, command: str = "") -> Path:
             venv = VecNormalize(venv, gamma=hp.get("gamma", 0.99), **flags)
         model = algo(hp.get("policy", "MlpPolicy"), venv, seed=seed, device="cpu",
                      verbose=args.verbose, **algo_kwargs(hp, venv.action_space.shape[0]))
+    create_run(run, config, args, command or repr(args))
     refs = references(hp, args)
     callback = HeldOutEval(run, hp, args, refs, t0)
     start_steps = model.num_timesteps
@@ -403,7 +512,8 @@ def train(args: Args, command: str = "") -> Path:
         callback.init_callback(model)
     learn_s = time.time() - t_learn - callback.eval_s
     learn_cpu_s = time.process_time() - cpu_learn - callback.eval_cpu_s
-    callback.evaluate()
+    if callback.last_timesteps != model.num_timesteps:  # the last periodic one may be it
+        callback.evaluate()
     if hasattr(model, "save_replay_buffer"):
         model.save_replay_buffer(run / "replay_buffer.pkl")
     plot_curve(run)
@@ -439,8 +549,14 @@ def write_summary(run: Path, config: dict, timesteps: int, trained: int, learn_s
 
 
 def main(argv=None) -> int:
+    """The command line; a bad input prints one line on stderr and returns 2."""
     argv = sys.argv[1:] if argv is None else list(argv)
-    train(parse_args(argv), shlex.join(["python", "-m", "agents.train", *argv]))
+    args = parse_args(argv)
+    try:
+        train(args, shlex.join(["python", "-m", "agents.train", *argv]))
+    except UsageError as exc:
+        print(f"python -m agents.train: error: {exc}", file=sys.stderr)
+        return 2
     return 0
 
 

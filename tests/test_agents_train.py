@@ -9,7 +9,7 @@ import yaml
 
 from agents.evaluate import run_passages, summarize
 from agents.policy import TrainedPolicy
-from agents.train import main
+from agents.train import main, parse_args
 
 SHORT = {"n_cars": 1, "n_modes": 4, "run_in": 5.0, "run_out": 1.0, "speed_kmh": 90.0}
 RUN_FILES = ("config.json", "args.json", "command.txt", "model.zip", "vecnormalize.pkl",
@@ -46,7 +46,8 @@ def test_ppo_smoke_run_folder_loads_evaluates_and_resumes(tmp_path):
     assert config["env_kwargs"]["n_modes"] == 4 and config["velocity_estimate"]
     assert "--run-name run" in (run / "command.txt").read_text()
     rows = curve(run)
-    assert [int(r["timesteps"]) for r in rows] == [1024, 2048, 2048]
+    # one evaluation per --eval-freq steps; the final one is the last periodic one here
+    assert [int(r["timesteps"]) for r in rows] == [1024, 2048]
     assert float(rows[0]["passive_return_mean"]) < 0
     best = max(float(r["eval_return_mean"]) for r in rows)
 
@@ -67,7 +68,7 @@ def test_ppo_smoke_run_folder_loads_evaluates_and_resumes(tmp_path):
 
     assert main(["--resume", str(run), "--total-timesteps", "3072", "--no-progress-bar"]) == 0
     rows = curve(run)
-    assert int(rows[-1]["timesteps"]) == 3072
+    assert [int(r["timesteps"]) for r in rows] == [1024, 2048, 3072]
     assert len((run / "command.txt").read_text().splitlines()) == 2
 
 
@@ -86,3 +87,48 @@ def test_sac_smoke_saves_its_replay_buffer(tmp_path):
     for name in (*RUN_FILES, "replay_buffer.pkl"):
         assert (run / name).is_file(), name
     assert TrainedPolicy.load(run, "final").predict(np.zeros(26))[0].shape == (6,)
+
+
+def exit_code(argv) -> int:
+    try:
+        return main(argv)
+    except SystemExit as exc:  # refused by the parser
+        return exc.code
+
+
+@pytest.mark.parametrize(("argv", "option"), [
+    (["--env-kwargs", '{"n_car": 1}'], "--env-kwargs"),
+    (["--env-kwargs", "[1]"], "--env-kwargs"),
+    (["--n-envs", "0"], "--n-envs"),
+    (["--total-timesteps", "-5"], "--total-timesteps"),
+    (["--eval-freq", "0"], "--eval-freq"),
+    (["--resume", "/nonexistent"], "--resume"),
+    (["--algo", "a2c"], "--algo"),
+    (["--residual", "lqr"], "--residual"),
+])
+def test_bad_input_is_one_line_naming_the_option_and_creates_nothing(tmp_path, capsys, argv,
+                                                                      option):
+    logs = tmp_path / "logs"
+    assert exit_code([*argv, "--log-dir", str(logs), "--no-progress-bar"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and option in err and "Traceback" not in err
+    assert not logs.exists()
+
+
+def test_resume_of_a_folder_without_checkpoint_is_refused(tmp_path, capsys):
+    (tmp_path / "run").mkdir()
+    (tmp_path / "run" / "config.json").write_text("{}")
+    assert exit_code(["--resume", str(tmp_path / "run")]) == 2
+    err = capsys.readouterr().err
+    assert "--resume" in err and "model.zip" in err
+    assert sorted(p.name for p in (tmp_path / "run").iterdir()) == ["config.json"]
+
+
+def test_help_describes_every_option_with_its_default_and_choices(capsys):
+    with pytest.raises(SystemExit):
+        parse_args(["--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "--algo {ppo,sac,td3} algorithm (default: ppo)" in text
+    assert "--control {suspension,motor,both}" in text
+    assert "environment steps between held-out evaluations (default: 50000)" in text
+    assert "--residual {skyhook}" in text

@@ -352,6 +352,42 @@ def test_render_mode_rerun_records_each_episode(tmp_path, reference, monkeypatch
     assert gap.shape[0] == rows.shape[0]
 
 
+
+def test_check_env_leaves_no_recording_behind(tmp_path, monkeypatch):
+    """gymnasium's check_env makes the env once per render mode and resets it without a
+    step: the rerun render mode writes nothing then, in the default folder either."""
+    from gymnasium.utils.env_checker import check_env
+
+    monkeypatch.delenv("LIMENV_RERUN_DIR", raising=False)
+    monkeypatch.delenv(ENV_VAR, raising=False)
+    monkeypatch.chdir(tmp_path)
+    env = _make()
+    check_env(env.unwrapped)
+    env.close()
+    gc.collect()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_render_mode_rerun_opens_an_episode_at_its_first_step(tmp_path, reference,
+                                                             monkeypatch):
+    """Episodes count the resets: a reset without a step writes no file and keeps its
+    number; the next episode records from its reset state as before."""
+    monkeypatch.setenv("LIMENV_RERUN_DIR", str(tmp_path))
+    monkeypatch.delenv(ENV_VAR, raising=False)
+    acts, ref = reference
+    env = gym.make("LimBridge-v0", render_mode="rerun", **ENV_KW)
+    env.reset(seed=3)  # episode 0: never stepped
+    out = _rollout(env, acts[:10], max_steps=10)  # episode 1, reset with seed 11
+    env.close()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["episode-00001.rrd"]
+    steps, reward = read_series(tmp_path / "episode-00001.rrd", "/env/reward",
+                                timeline="env_step")
+    np.testing.assert_array_equal(steps, np.arange(1, 11))
+    np.testing.assert_array_equal(reward.ravel(), np.array(out["reward"]))
+    _, obs = read_series(tmp_path / "episode-00001.rrd", "/env/observation",
+                         timeline="env_step")
+    np.testing.assert_array_equal(obs[0], np.asarray(ref["obs"][0], dtype=np.float64))
+
 # -- which episodes are recorded: gymnasium RecordVideo's trigger convention ----------------
 
 

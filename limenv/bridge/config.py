@@ -132,6 +132,22 @@ class BridgeConfig:
         girder = self.n_spans * (6 * self.elements_per_span - 1)
         return girder + self.n_piers * 6 * self.pier.n_elements
 
+    def _check_n_modes(self) -> None:
+        """An integer up to the frame's free DOFs; the lower bound, the deck's first vertical
+        mode, needs the modes and is checked when the model is built (limenv.bridge.model)."""
+        hi = self.n_free_dofs
+        try:
+            v.integer("n_modes", self.n_modes, 1, hi)
+        except v.ArgumentTypeError:
+            raise
+        except ValueError as exc:
+            if "must be an integer in" not in str(exc):
+                raise
+            raise ValueError(f"n_modes must be an integer from the number of the deck's first "
+                             f"vertical mode (4 on the default bridge; `limenv bridge` lists "
+                             f"the modes) to {hi} (the frame model's free DOFs), got "
+                             f"{self.n_modes!r}") from None
+
     def validate(self) -> None:
         v.integer("n_spans", self.n_spans, 1)
         v.positive("span_length", self.span_length)
@@ -144,7 +160,7 @@ class BridgeConfig:
         v.non_negative("secondary_height", self.secondary_height)
         v.non_negative("track_eccentricity", self.track_eccentricity)
         v.non_negative("rail_height", self.rail_height)
-        v.integer("n_modes", self.n_modes, 1, self.n_free_dofs)
+        self._check_n_modes()
         v.one_of("damping_model", self.damping_model, DAMPING_MODELS)
         v.in_range("damping_ratio", self.damping_ratio, 0.0, 1.0, hi_open=True)
         if self.rayleigh_upper_hz is not None:

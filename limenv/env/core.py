@@ -87,9 +87,10 @@ class LimBridgeEnv(Env):
     """A LIM metro train crossing a multi-span elevated bridge, with active control.
 
     ## Description
-    An ``n_cars`` train of 15-DOF linear-induction-motor cars runs at constant speed over
-    a three-span simply supported box-girder bridge (40 modes) with random track
-    irregularity; the vehicle-bridge interaction and the nonlinear LIM attraction are
+    An ``n_cars`` train of linear-induction-motor cars (39 DOF each on the default
+    ``contact="creep"``: car body, bogies, guided wheelsets and rails; 31 on 'hertz', 15 on
+    'rigid', paper Sec. 2.1.2) runs at constant speed over a three-span simply supported
+    box-girder bridge (40 modes) with random track irregularity; the vehicle-bridge interaction and the nonlinear LIM attraction are
     solved every ``sim_dt`` by ``limenv.sim``. The agent acts every ``ctrl_dt`` through
     active secondary suspension actuators, the motor currents, or both, to keep the ride
     comfortable and the wheel-rail and motor-plate contact safe. With zero action the
@@ -250,7 +251,9 @@ class LimBridgeEnv(Env):
     ## Recordings
     ``render_mode="rerun"`` records the episodes of gymnasium ``RecordVideo``'s default
     schedule (``limenv.logging.capped_cubic_schedule``: the episodes 0, 1, 8, 27, ..., 729,
-    then every 1000th, counted from the first reset), one rerun file each. For another
+    then every 1000th, counted from the first reset), one rerun file each, opened at the
+    episode's first step (from its reset state): an environment reset and never stepped,
+    as gymnasium's ``check_env`` makes one per render mode, writes nothing. For another
     choice wrap the environment made without it: ``limenv.logging.RerunRecorder(env, dir,
     episode_trigger=..., step_trigger=..., recording_length=...)`` takes RecordVideo's
     triggers (``episode_trigger=lambda e: True`` records every episode; a step trigger
@@ -395,7 +398,8 @@ class LimBridgeEnv(Env):
 
             if recording_enabled():
                 self._recorder = EpisodeRecorder(os.environ.get(RERUN_DIR_VARIABLE,
-                                                                RERUN_DEFAULT_DIR))
+                                                                RERUN_DEFAULT_DIR),
+                                                 open_at_first_step=True)
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self.config.ctrl_dt)}
         self._engine = PassageBatch(self.config, 1, parallel=False)
         self._interface = ControlInterface(self.config, self._engine)
@@ -473,6 +477,8 @@ class LimBridgeEnv(Env):
                 raise ResetNeeded(STEP_BEFORE_RESET)
             raise ResetNeeded("the episode is over: call reset() before step()")
         a = self._interface.command(check_actions(action, self.action_space.shape))
+        if self._recorder is not None:  # an episode's recording opens at its first step
+            self._recorder.before_step(self)
         e = self._engine
         traced = int(e.trace.count[0])
         reward, out, status, terminated, truncated, obs, clipped = e.step(a)

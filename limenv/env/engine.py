@@ -210,7 +210,24 @@ class PassageBatch:
             self.check_passage(opts["speed_kmh"][0], "options['speed_kmh']")
         if "load" in opts:
             self.randomizer.check_load(opts["load"], "options['load']")
+        if opts.get("band") is not None:
+            self._check_band(opts["band"])
         return opts
+
+    def _check_band(self, band: tuple[float, float]) -> None:
+        """A reset's band must be one the batch's irregularity table (made for the
+        environment's own band) resolves."""
+        try:
+            step = replace(self.base, band=band).track_grid_step
+        except ValueError as exc:  # the scenario's checks of a band
+            raise ValueError(f"options['band']: {exc}") from None
+        table = self.sim.irr_dx
+        if step < table * (1.0 - 1e-12):
+            raise ValueError(
+                f"options['band'] = ({band[0]:g}, {band[1]:g}) needs an irregularity table "
+                f"step of {step:g} m, finer than this environment's {table:g} m (made for "
+                f"band[0] = {self.base.spectrum_band[0]:g} m); make the environment with "
+                f"band=({band[0]:g}, {band[1]:g}), or a shorter band[0], to reset with it")
 
     def longest_episode(self) -> int:
         """Control steps of the slowest passage of the configuration."""

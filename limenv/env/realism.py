@@ -48,8 +48,10 @@ def check_interface(cfg, checked: dict) -> dict:
     out = {name: v.non_negative(name, getattr(cfg, name)) for name in NOISE_FIELDS}
     if checked["observation"] != "sensors" and any(out.values()):
         noisy = [name for name in NOISE_FIELDS if out[name]]
-        raise ValueError(f"{', '.join(noisy)} model the sensors of observation='sensors', "
-                         f"got observation={checked['observation']!r}")
+        raise ValueError(f"{', '.join(noisy)}: sensor noise applies to observation="
+                         f"'sensors' only (the 'full' observation is the mechanical state itself); set "
+                         f"it to 0 or use observation='sensors', got "
+                         f"observation={checked['observation']!r}")
     out["sensor_bandwidth"] = (None if cfg.sensor_bandwidth is None
                                else v.in_range("sensor_bandwidth", cfg.sensor_bandwidth,
                                                0.0, 1e6, lo_open=True))

@@ -56,6 +56,7 @@ no file is written and the wrapper only passes calls through.
 from __future__ import annotations
 
 import atexit
+import copy
 import operator
 import os
 import warnings
@@ -277,7 +278,8 @@ class EpisodeRecorder:
                  magnify: float = R.DEFAULT_MAGNIFY, scene_rate: float = R.DEFAULT_SCENE_RATE,
                  flush_steps: int = DEFAULT_FLUSH_STEPS, signals=None,
                  physics_rate: float | None = DEFAULT_PHYSICS_RATE, episode_trigger=None,
-                 step_trigger=None, recording_length: int = 0):
+                 step_trigger=None, recording_length: int = 0,
+                 open_at_first_step: bool = False):
         if episode_trigger is None and step_trigger is None:
             episode_trigger = capped_cubic_schedule
         self.episode_trigger = _trigger("episode_trigger", episode_trigger)
@@ -300,6 +302,11 @@ class EpisodeRecorder:
         self._episode_steps = 0  # steps since the last reset
         self.paths: list[Path] = []  # the recordings, in the order started
         self._ep: _Episode | None = None
+        # open_at_first_step: an episode the trigger picks is opened by before_step() at its
+        # first step (from the reset's state, so the recording is the same), not at reset:
+        # an environment reset and never stepped (gymnasium's check_env) writes no file
+        self.open_at_first_step = bool(open_at_first_step)
+        self._pending: tuple | None = None  # (obs, info) of a reset whose opening waits
         self._writer = RecordingWriter()
         atexit.register(_finish_at_exit, weakref.ref(self))
 
@@ -317,9 +324,22 @@ class EpisodeRecorder:
         """Close the previous episode's recording; open the next one's if the episode
         trigger says so."""
         self.finish(wait=False)
+        self._pending = None
         self.episode += 1
         self._episode_steps = 0
         if self.episode_trigger is not None and self.episode_trigger(self.episode):
+            if self.open_at_first_step:
+                self._pending = (np.array(obs, dtype=float), copy.deepcopy(info))
+            else:
+                self._open(env, obs, info, self.path_of(self.episode))
+
+    def before_step(self, env) -> None:
+        """Open the recording of the episode that waits for its first step
+        (``open_at_first_step``); call it before the environment steps (the compiled step
+        then records the step)."""
+        if self._pending is not None:
+            obs, info = self._pending
+            self._pending = None
             self._open(env, obs, info, self.path_of(self.episode))
 
     def _open(self, env, obs, info: dict, path: Path) -> None:

@@ -75,7 +75,8 @@ OUTPUT_SERIES: tuple[OutputSeries, ...] = (
                  "to the left", ("car", "actuator")),
     OutputSeries("lim_iters", "-", "LIM fixed-point iterations in the step"),
     OutputSeries("contact_loss", "-", "1 where the wheel has lost contact with its rail "
-                 "(contact='hertz' only; its P is then 0 and dP/P 1)",
+                 "(the elastic contacts 'hertz' and 'creep', none on 'rigid'; its P is then 0 "
+                 "and dP/P 1)",
                  ("car", "contact_wheelset", "side")),
 )
 

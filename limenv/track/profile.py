@@ -76,8 +76,9 @@ class MeasuredProfile:
         steps = np.diff(x)
         if np.any(steps <= 0.0):
             i = int(np.argmax(steps <= 0.0))
-            raise ValueError(f"{self._where()}: x must be strictly increasing; x[{i + 1}] = "
-                             f"{x[i + 1]!r} m follows x[{i}] = {x[i]!r} m")
+            raise ValueError(f"{self._where()}: x must be strictly increasing; point {i + 1} "
+                             f"(from 0) has x = {float(x[i + 1]):g} m after "
+                             f"{float(x[i]):g} m")
 
     def __repr__(self) -> str:
         return (f"MeasuredProfile({self.source or 'in memory'!r}, x in [{self.x_start:g}, "
@@ -231,6 +232,7 @@ def load_profile_csv(path, x_start: float | None = None,
         raise ValueError(f"cannot read profile {where}: {exc}") from None
     columns = None
     rows: list[list[float]] = []
+    last_line, last_x_text = 0, ""  # the previous data line and its x as written
     for lineno, record in enumerate(csv.reader(text.splitlines()), start=1):
         if not record or not "".join(record).strip() or record[0].lstrip().startswith("#"):
             continue
@@ -252,7 +254,12 @@ def load_profile_csv(path, x_start: float | None = None,
                 raise ValueError(f"{where}, line {lineno}: {name} value {record[col]!r} is not "
                                  "finite")
             values.append(v * scale)
+        if rows and values[0] <= rows[-1][0]:
+            raise ValueError(f"{where}, line {lineno}: x must be strictly increasing, got "
+                             f"x = {record[columns['x'][0]].strip()} after "
+                             f"{last_x_text} (line {last_line})")
         rows.append(values)
+        last_line, last_x_text = lineno, record[columns["x"][0]].strip()
     if columns is None:
         raise ValueError(f"{where}: no header line found (empty file?)")
     data = np.array(rows, dtype=float).reshape(-1, len(PROFILE_COLUMNS)).T
