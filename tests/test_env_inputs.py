@@ -207,7 +207,7 @@ def test_the_environment_leaves_the_scenario_fields_to_the_scenario_checks():
         replace(SHORT["bridge"], n_modes=0)
     with pytest.raises(ValueError) as env:
         gym.make(ID, **dict(SHORT, n_modes=0))
-    assert str(env.value) == str(own.value) and "n_modes must be an integer in [1, " in str(
+    assert str(env.value) == str(own.value) and "n_modes must be an integer from the " in str(
         own.value)
 
 

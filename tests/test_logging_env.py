@@ -149,31 +149,34 @@ def _recorded(path) -> dict:
 def test_traced_and_python_recordings_are_the_same(tmp_path, reference, monkeypatch):
     """Behind any wrappers that pass the steps through (gym.make's, a user's, gymnasium's
     RecordEpisodeStatistics) the compiled step records the steps (``start_trace``); when
-    the environment's own recorder (render_mode="rerun") holds the trace, the recorder
-    buffers what each step returns. All give the same recording, entity by entity, at
-    every partial write (``flush_steps=7``)."""
+    another recorder holds the trace (the inner of two wrappers, opened first at the
+    reset; or a wrapper around render_mode="rerun", whose recorder opens at the first
+    step), the recorder buffers what each step returns. All give the same recording,
+    entity by entity, at every partial write (``flush_steps=7``)."""
     monkeypatch.delenv(ENV_VAR, raising=False)
     monkeypatch.setenv("LIMENV_RERUN_DIR", str(tmp_path / "own"))
     acts, _ = reference
     paths, traced = [], []
     both = RerunRecorder(gym.make("LimBridge-v0", render_mode="rerun", **ENV_KW),
                          tmp_path / "c", flush_steps=7)
+    nested = RerunRecorder(RerunRecorder(_make(), tmp_path / "e0", flush_steps=7),
+                           tmp_path / "e", flush_steps=7)
     for env in (RerunRecorder(_make(), tmp_path / "a", flush_steps=7),
                 RerunRecorder(_Same(_make()), tmp_path / "b", flush_steps=7),
                 RerunRecorder(gym.wrappers.RecordEpisodeStatistics(_Same(_make())),
-                              tmp_path / "d", flush_steps=7), both):
+                              tmp_path / "d", flush_steps=7), both, nested):
         env.reset(seed=11)
         env.step(acts[0])
-        own = env.unwrapped._recorder
+        other = env.unwrapped._recorder if env is not nested else env.env.recorder
         traced.append((env.recorder._ep.trace is not None,
-                       own is not None and own._ep.trace is not None))
+                       other is not None and other._ep.trace is not None))
         for a in acts[1:]:
             if any(env.step(a)[2:4]):
                 break
         env.close()
         paths.append(env.recorder.paths[0])
-    assert traced == [(True, False), (True, False), (True, False), (False, True)]
-    paths.append(tmp_path / "own" / "episode-00000.rrd")
+    assert traced == [(True, False)] * 4 + [(False, True)]
+    paths += [tmp_path / "own" / "episode-00000.rrd", tmp_path / "e0" / "episode-00000.rrd"]
     want = _recorded(paths[0])
     assert "/env/info" in want and "/metrics/gap" in want
     for path in paths[1:]:
