@@ -10,9 +10,9 @@ import pytest
 
 from limenv.cli import build_parser
 from limenv.paper import PAPER_BAND, PAPER_CONTACT, PAPER_SHORT_WAVE
+from limenv.sim.contacts import CONTACT_MODES
 from limenv.track import SPECTRUM_NAMES
 from limenv.track.shortwave import SHORT_WAVE_NAMES
-from limenv.vehicle.contact import CONTACT_MODES
 
 COMMANDS = ("simulate", "paper", "track")
 TRACK_OPTIONS = ("--irregularity", "--spectrum", "--profile", "--band", "--short-wave",
@@ -34,7 +34,8 @@ def test_each_command_has_its_track_options_with_its_defaults():
     parse = build_parser().parse_args
     sim = parse(["simulate"])
     assert (sim.irregularity, sim.profile, sim.band, sim.short_wave, sim.contact) == (
-        None, None, None, "none", "rigid")  # None: the scenario's spectrum and band
+        None, None, None, None, None)  # None: the preset's (--preset, paper_literal)
+    assert sim.preset == "paper_literal"
     paper = parse(["paper"])
     assert (paper.irregularity, tuple(paper.band), paper.short_wave, paper.contact) == (
         "china_ballastless", PAPER_BAND, PAPER_SHORT_WAVE, PAPER_CONTACT)

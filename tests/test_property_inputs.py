@@ -21,7 +21,7 @@ from limenv.cli import main  # noqa: E402
 CHEAP = settings(max_examples=25, deadline=None, database=None, derandomize=True,
                  suppress_health_check=[HealthCheck.too_slow,
                                         HealthCheck.function_scoped_fixture])
-CONTACTS = ("rigid", "hertz", "creep")
+CONTACTS = ("rigid", "hertz", "creep", "linear")
 
 
 def _fraction(lo=-0.2, hi=1.2):

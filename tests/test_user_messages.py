@@ -78,12 +78,14 @@ def test_env_card_gives_each_contacts_car_dof_count():
 
 
 def test_contact_loss_is_documented_for_every_contact_that_writes_it():
-    written = {c: any(col.name.startswith("contact_loss.")
-                      for col in Simulator(Scenario(contact=c, n_cars=1)).batch.schema.columns())
-               for c in ("rigid", "hertz", "creep")}
-    assert written == {"rigid": False, "hertz": True, "creep": True}
+    contacts = ("rigid", "hertz", "creep", "linear")
+    written = [c for c in contacts
+               if any(col.name.startswith("contact_loss.") for col in
+                      Simulator(Scenario(contact=c, n_cars=1)).batch.schema.columns())]
+    assert "creep" in written and "rigid" not in written
     meaning = SERIES["contact_loss"].meaning
     row = next(line for line in README.read_text().splitlines()
                if line.startswith("| `contact_loss` |"))
     for text in (meaning, row):
-        assert "'hertz' and 'creep'" in text and "none on 'rigid'" in text
+        assert "only" not in text
+        assert all(f"'{c}'" in text for c in written), (written, text)

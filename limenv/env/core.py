@@ -9,7 +9,7 @@ import numpy as np
 from gymnasium import Env, spaces
 
 from limenv import validation as v
-from limenv.env._kernels import FIELDS
+from limenv.env._kernels import FIELDS, TRACE_STEPS
 from limenv.env.config import EnvConfig, config_signature
 from limenv.env.engine import STEP_BEFORE_RESET, PassageBatch, ResetNeeded
 from limenv.env.interface import ControlInterface
@@ -94,7 +94,10 @@ class LimBridgeEnv(Env):
     solved every ``sim_dt`` by ``limenv.sim``. The agent acts every ``ctrl_dt`` through
     active secondary suspension actuators, the motor currents, or both, to keep the ride
     comfortable and the wheel-rail and motor-plate contact safe. With zero action the
-    environment is the passive solver, bit for bit.
+    environment is the passive solver, bit for bit. The passage starts from the preset
+    ``training_task`` (the 'creep' wheel-rail contact, actuators lagged 0.01 s) unless
+    the ``preset`` keyword names another; ``env.unwrapped.preset`` and
+    ``env.unwrapped.contact`` say which runs.
 
     ## Action space
     ``Box(-1, 1, (n,), float32)``; finite values outside [-1, 1] are clipped (counted in
@@ -196,6 +199,15 @@ class LimBridgeEnv(Env):
     ``irregularity`` (a ``limenv.track.MeasuredProfile`` or the path of a profile CSV) is
     the same in every episode, whatever the seed, and unfiltered unless ``band`` is given.
 
+    ## Vector environment
+    ``gym.make_vec("LimBridge-v0", n, vectorization_mode="vector_entry_point")`` (or
+    ``LimBridgeVectorEnv(n)``) steps ``n`` passages in one compiled call, serially or on
+    several cores: ``parallel="auto"`` (default) takes the multi-core step only with at
+    least 4 usable cores, 2 passages and 4 car-passages per thread
+    (``limenv.env.parallelism``; on 2 cores the serial step was faster at every batch
+    size), ``True``/``False`` force it. The serial one runs this environment's compiled
+    kernels (nothing more to compile).
+
     ## Episode end
     Truncation when the last axle is ``run_out`` (20 m) past the bridge (the last
     control step may take fewer physics steps): the environment ends every passage
@@ -281,6 +293,14 @@ class LimBridgeEnv(Env):
         Args:
             render_mode: None (default), 'rgb_array' (``render()`` returns a side view)
                 or 'rerun' (episodes recorded under ``$LIMENV_RERUN_DIR``).
+            preset: the named scenario the passage starts from, whose fields the
+                keywords below replace (``limenv.sim.presets.PRESETS``):
+                'training_task' (default; the paper's train and bridge on the 'creep'
+                contact, actuators lagged 0.01 s), 'paper_case' (the paper's Tables 2
+                and 3: 'hertz' contact, band 0.1-80 m, Sato's short waves) or
+                'paper_literal' (``limenv.sim.Scenario()``: the rigid contact of paper
+                Eq. 12, no actuator lag). The defaults below are 'training_task''s;
+                ``env.unwrapped.preset`` and ``env.unwrapped.contact`` name what runs.
             control: 'suspension' (default; active secondary actuators), 'motor' (motor
                 currents) or 'both'.
             observation: 'sensors' (default; accelerations, strokes, gaps, actuator
@@ -326,6 +346,10 @@ class LimBridgeEnv(Env):
                 taper in [0, 1e4]).
             actuator_tau: first-order lag of the secondary actuators [s], >= 0,
                 default 0.01.
+            lim_tol: LIM force fixed-point tolerance, relative to the design force, in
+                (0, 1e-3], default 1e-7.
+            plate_follows_track: the reaction plate shares the rails' irregularity,
+                default True (see README).
             max_vertical_force: vertical actuator force at ``|action| = 1`` [N], > 0,
                 default 10e3.
             max_lateral_force: lateral actuator force at ``|action| = 1`` [N], > 0,
@@ -373,11 +397,12 @@ class LimBridgeEnv(Env):
             stiffness_tolerance: relative half-width of the per-episode draw of each
                 suspension stiffness, 0-0.5, default 0.
             damping_tolerance: the same for each damping coefficient, default 0.
-            bridge: ``limenv.bridge.BridgeConfig`` (default: the paper's bridge).
+            bridge: ``limenv.bridge.BridgeConfig``, or the path of a bridge file (README
+                "Your own bridge"; read here) (default: the paper's bridge).
             vehicle: ``limenv.vehicle.VehicleConfig`` (default: the paper's car; the LIM
                 model is ``vehicle.lim``).
             hertz: ``limenv.vehicle.contact.HertzContact``, the normal contact and track
-                layer of 'hertz' and 'creep' (default: CONTACT.md's data).
+                layer of 'hertz' and 'creep' (default: docs/CONTACT.md's data).
             creep: ``limenv.vehicle.guidance.CreepContact``, the wheel profile, friction
                 and flange of 'creep' (default: a 1:20 cone on CHN60, mu 0.3).
 
@@ -414,6 +439,16 @@ class LimBridgeEnv(Env):
     def dt(self) -> float:
         """Control step [s]."""
         return self.config.ctrl_dt
+
+    @property
+    def preset(self) -> str:
+        """The preset the passage starts from (``limenv.sim.presets.PRESETS``)."""
+        return self.config.preset
+
+    @property
+    def contact(self) -> str:
+        """The wheel-rail contact of the passage ('rigid', 'hertz', 'creep')."""
+        return self.config.scenario.contact
 
     @property
     def batch(self):
@@ -480,7 +515,7 @@ class LimBridgeEnv(Env):
         if self._recorder is not None:  # an episode's recording opens at its first step
             self._recorder.before_step(self)
         e = self._engine
-        traced = int(e.trace.count[0])
+        traced = int(e.trace.count[TRACE_STEPS])
         reward, out, status, terminated, truncated, obs, clipped = e.step(a)
         self._interface.stepped()
         if self._interface.observes:
@@ -501,7 +536,7 @@ class LimBridgeEnv(Env):
         if it recorded the step (it held ``traced`` steps before)."""
         obs = self._interface.step(obs, np.ones(1, dtype=bool), (self.np_random,))
         trace = self._engine.trace
-        if trace.count[0] == traced + 1:
+        if trace.count[TRACE_STEPS] == traced + 1:
             trace.obs[traced] = obs[0]
         return obs
 

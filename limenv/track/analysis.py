@@ -1,6 +1,6 @@
 """Which class is a track? RMS and PSD of a measured profile against the named spectra.
 
-The profile's four components (REFERENCE-DATA 3.4: vertical (z_l + z_r)/2, alignment
+The profile's four components (docs/REFERENCE-DATA.md 3.4: vertical (z_l + z_r)/2, alignment
 (y_l + y_r)/2, cross-level z_l - z_r, gauge y_l - y_r) are band-filtered
 (``MeasuredProfile.band_filtered``) and their RMS compared with sqrt(integral of S over the
 band) of every spectrum. The one-sided PSD [m^2/(rad/m)] of each component is estimated
@@ -13,7 +13,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import signal
 
 from limenv.track.profile import MeasuredProfile
 from limenv.track.spectra import COMPONENTS, SPECTRUM_NAMES, band_rms, check_band, get_spectrum
@@ -36,6 +35,8 @@ def profile_psd(profile: MeasuredProfile, band) -> tuple[np.ndarray, dict[str, n
     nperseg = min(x.size, int(round(2.0 * lam_max / dx)))
     out = {}
     for name in COMPONENTS:
+        from scipy import signal  # here: scipy.signal takes 0.5-1 s to import
+
         omega, p = signal.welch(comps[name], fs=2.0 * math.pi / dx, window="hann",
                                 nperseg=nperseg, detrend="linear")
         out[name] = p
