@@ -149,31 +149,34 @@ def _recorded(path) -> dict:
 def test_traced_and_python_recordings_are_the_same(tmp_path, reference, monkeypatch):
     """Behind any wrappers that pass the steps through (gym.make's, a user's, gymnasium's
     RecordEpisodeStatistics) the compiled step records the steps (``start_trace``); when
-    the environment's own recorder (render_mode="rerun") holds the trace, the recorder
-    buffers what each step returns. All give the same recording, entity by entity, at
-    every partial write (``flush_steps=7``)."""
+    another recorder holds the trace (the inner of two wrappers, opened first at the
+    reset; or a wrapper around render_mode="rerun", whose recorder opens at the first
+    step), the recorder buffers what each step returns. All give the same recording,
+    entity by entity, at every partial write (``flush_steps=7``)."""
     monkeypatch.delenv(ENV_VAR, raising=False)
     monkeypatch.setenv("LIMENV_RERUN_DIR", str(tmp_path / "own"))
     acts, _ = reference
     paths, traced = [], []
     both = RerunRecorder(gym.make("LimBridge-v0", render_mode="rerun", **ENV_KW),
                          tmp_path / "c", flush_steps=7)
+    nested = RerunRecorder(RerunRecorder(_make(), tmp_path / "e0", flush_steps=7),
+                           tmp_path / "e", flush_steps=7)
     for env in (RerunRecorder(_make(), tmp_path / "a", flush_steps=7),
                 RerunRecorder(_Same(_make()), tmp_path / "b", flush_steps=7),
                 RerunRecorder(gym.wrappers.RecordEpisodeStatistics(_Same(_make())),
-                              tmp_path / "d", flush_steps=7), both):
+                              tmp_path / "d", flush_steps=7), both, nested):
         env.reset(seed=11)
         env.step(acts[0])
-        own = env.unwrapped._recorder
+        other = env.unwrapped._recorder if env is not nested else env.env.recorder
         traced.append((env.recorder._ep.trace is not None,
-                       own is not None and own._ep.trace is not None))
+                       other is not None and other._ep.trace is not None))
         for a in acts[1:]:
             if any(env.step(a)[2:4]):
                 break
         env.close()
         paths.append(env.recorder.paths[0])
-    assert traced == [(True, False), (True, False), (True, False), (False, True)]
-    paths.append(tmp_path / "own" / "episode-00000.rrd")
+    assert traced == [(True, False)] * 4 + [(False, True)]
+    paths += [tmp_path / "own" / "episode-00000.rrd", tmp_path / "e0" / "episode-00000.rrd"]
     want = _recorded(paths[0])
     assert "/env/info" in want and "/metrics/gap" in want
     for path in paths[1:]:
@@ -351,6 +354,42 @@ def test_render_mode_rerun_records_each_episode(tmp_path, reference, monkeypatch
     np.testing.assert_allclose(times, t, atol=1e-9)
     assert gap.shape[0] == rows.shape[0]
 
+
+
+def test_check_env_leaves_no_recording_behind(tmp_path, monkeypatch):
+    """gymnasium's check_env makes the env once per render mode and resets it without a
+    step: the rerun render mode writes nothing then, in the default folder either."""
+    from gymnasium.utils.env_checker import check_env
+
+    monkeypatch.delenv("LIMENV_RERUN_DIR", raising=False)
+    monkeypatch.delenv(ENV_VAR, raising=False)
+    monkeypatch.chdir(tmp_path)
+    env = _make()
+    check_env(env.unwrapped)
+    env.close()
+    gc.collect()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_render_mode_rerun_opens_an_episode_at_its_first_step(tmp_path, reference,
+                                                             monkeypatch):
+    """Episodes count the resets: a reset without a step writes no file and keeps its
+    number; the next episode records from its reset state as before."""
+    monkeypatch.setenv("LIMENV_RERUN_DIR", str(tmp_path))
+    monkeypatch.delenv(ENV_VAR, raising=False)
+    acts, ref = reference
+    env = gym.make("LimBridge-v0", render_mode="rerun", **ENV_KW)
+    env.reset(seed=3)  # episode 0: never stepped
+    out = _rollout(env, acts[:10], max_steps=10)  # episode 1, reset with seed 11
+    env.close()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["episode-00001.rrd"]
+    steps, reward = read_series(tmp_path / "episode-00001.rrd", "/env/reward",
+                                timeline="env_step")
+    np.testing.assert_array_equal(steps, np.arange(1, 11))
+    np.testing.assert_array_equal(reward.ravel(), np.array(out["reward"]))
+    _, obs = read_series(tmp_path / "episode-00001.rrd", "/env/observation",
+                         timeline="env_step")
+    np.testing.assert_array_equal(obs[0], np.asarray(ref["obs"][0], dtype=np.float64))
 
 # -- which episodes are recorded: gymnasium RecordVideo's trigger convention ----------------
 
