@@ -65,6 +65,7 @@ def model_view(batch) -> SimpleNamespace:
     B = batch.passages.speed.shape[0]
     nf = batch.passages.M.shape[2]
     empty = {"ct_rows": np.zeros((B, 0, nf)), "ct_P0": np.zeros((B, 0, 2)),
+             "ct_kH": np.zeros((B, 0, 2)), "ct_d0": np.zeros((B, 0, 2)), "ct_G": 1.0,
              "cr_rows": np.zeros((B, 0, nf)), "ct_tol": 0.0}
     shared = {CONTACT_NAMES["shared"][k]: val for k, val in batch.contact_shared._asdict().items()}
     passage = {CONTACT_NAMES["passage"][k]: val

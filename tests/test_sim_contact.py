@@ -112,9 +112,9 @@ def test_static_state_is_each_wheels_hertz_compression():
     sim.reset(0)
     view = sim.step(300)  # 0.3 s on the approach track, before the bridge
     assert view.status == 0
-    m = sim.batch.passages
+    m = sim.batch.contact_passages
     P0 = sim.batch.car.static_wheel_loads
-    np.testing.assert_allclose(m.ct_d0[0], sc.hertz.G * P0 ** (2.0 / 3.0), rtol=1e-12)
+    np.testing.assert_allclose(m.d0[0], sc.hertz.G * P0 ** (2.0 / 3.0), rtol=1e-12)
     loads = view["wheel_load"][:, 0]
     np.testing.assert_allclose(loads, np.broadcast_to(P0, loads.shape), rtol=1e-9)
     assert np.all(view["contact_loss"] == 0)

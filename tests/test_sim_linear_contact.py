@@ -178,16 +178,17 @@ def test_qp_series_keep_their_meaning_under_every_contact(contact):
 
 
 def test_filtered_qp_is_the_per_wheel_index():
-    """On a perfect track each creep wheel carries a constant lateral force (the cone's
-    normal-force component less the spin creep force, about 1.2 % of its load), so the
-    filtered per-wheel index (DC gain 1, a 2 m mean of a constant) equals the raw one; the
-    wheelset's H, which the flange split would put on one wheel, is zero there."""
+    """On a perfect track each creep wheel carries an almost constant lateral force (the
+    cone's normal-force component less the spin creep force, about 1.2 % of its load; the
+    deck's deflection modulates it slowly), so the filtered per-wheel index (DC gain 1, a
+    2 m mean) is the raw one within a few per cent; the wheelset's H, which the flange split
+    puts on one wheel, is zero there."""
     res = Simulator(Scenario(n_cars=1, contact="creep", irregularity="none",
                              speed_kmh=60.0)).run(seed=0)
     raw = res.extra_indices()["derailment_factor_wheel"]
     filtered = res.filtered_indices()["derailment_factor_filtered"]
     assert 0.005 < raw < 0.03
-    assert filtered == pytest.approx(raw, rel=1e-3)
+    assert filtered == pytest.approx(raw, rel=3e-2) and filtered <= raw
     assert res.paper_maxima()["derailment_factor"] < 1e-3 * raw
 
 

@@ -81,8 +81,8 @@ OUTPUT_SERIES: tuple[OutputSeries, ...] = (
     OutputSeries("wheel_lateral_force", "N", "lateral force Q of the wheel on its rail, + to "
                  "the left ('creep': each wheel's own contact force; otherwise all of H on "
                  "the flange-side wheel)", ("car", "wheelset", "side")),
-    OutputSeries("qp_wheel", "-", "derailment factor Q/P per wheel, |Q| / P of the wheelset's "
-                 "worse wheel (EN 14363 Y/Q; the reward's Q/P)", ("car", "wheelset")),
+    OutputSeries("qp_wheel", "-", "derailment factor Q/P per wheel, abs(Q) / P of the "
+                 "wheelset's worse wheel (EN 14363 Y/Q; the reward's Q/P)", ("car", "wheelset")),
     OutputSeries("wheelset_z", "m", "vertical displacement of the wheelset from its static "
                  "position (contacts with free wheelsets: 'hertz', 'creep', 'linear')",
                  ("car", "contact_wheelset")),
