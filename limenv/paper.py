@@ -34,6 +34,12 @@ PAPER_PRESET = "paper_case"
 PAPER_BAND = PAPER_CASE.band  # wavelength band [m]
 PAPER_SHORT_WAVE = PAPER_CASE.short_wave  # short-wave component (limenv.track.shortwave)
 PAPER_CONTACT = PAPER_CASE.contact  # wheel-rail contact (limenv.vehicle.contact)
+# Control step of a passive passage [s] (1000 physics steps of 1 ms): with zero action the
+# actuators hold zero force and the motors their full current whatever the control step,
+# so the passage's rows are those of the default 0.01 s bit for bit (tests/test_paper.py),
+# in 18 env steps at 70 km/h instead of 1224 (the env's own work per control step, about
+# 0.1 ms, was a fifth of a passage's CPU time; benchmarks/README.md, limenv paper).
+PASSIVE_CTRL_DT = 1.0
 
 
 @dataclass(frozen=True)
@@ -70,10 +76,12 @@ class PaperCase:
 
 def env_passage(speed_kmh: float, load: str, irregularity: str, seed: int,
                 keep_rows: bool = False, band=(1.0, 80.0), short_wave: str = "none",
-                contact: str = "rigid", preset: str = "training_task"):
+                contact: str = "rigid", preset: str = "training_task",
+                ctrl_dt: float = PASSIVE_CTRL_DT):
     """One passive passage through ``gym.make("LimBridge-v0", preset=preset)`` with the
-    given track and contact; returns its summary row, which names the preset (and the
-    ``Results`` when ``keep_rows``)."""
+    given track and contact, in control steps of ``ctrl_dt`` [s] (``PASSIVE_CTRL_DT``;
+    zero action, so the rows do not depend on it); returns its summary row, which names
+    the preset (and the ``Results`` when ``keep_rows``)."""
     import gymnasium as gym
 
     import limenv  # noqa: F401  (registers LimBridge-v0)
@@ -81,7 +89,7 @@ def env_passage(speed_kmh: float, load: str, irregularity: str, seed: int,
 
     env = gym.make("LimBridge-v0", preset=preset, speed_kmh=speed_kmh, load=load,
                    irregularity=irregularity, band=tuple(band), short_wave=short_wave,
-                   contact=contact)
+                   contact=contact, ctrl_dt=ctrl_dt)
     results = rollout(env, None, seed).results
     env.close()
     row = summary_row(results, seed, preset=preset)
