@@ -102,38 +102,50 @@ def history_name(speed_kmh: float, load: str, seed: int) -> str:
 
 
 def _task(args):
-    *passage, history_dir = args
+    *passage, history_dir, keep = args
     speed, load, irregularity, seed, band, short_wave, contact = passage
-    if history_dir is None:
-        return env_passage(speed, load, irregularity, seed, band=band, short_wave=short_wave,
-                           contact=contact, preset=PAPER_PRESET)
     row, results = env_passage(speed, load, irregularity, seed, keep_rows=True, band=band,
                                short_wave=short_wave, contact=contact, preset=PAPER_PRESET)
-    path = Path(history_dir) / history_name(speed, load, seed)
-    results.write_history(path, seed=seed, preset=PAPER_PRESET)
-    return row
+    if history_dir is not None:
+        path = Path(history_dir) / history_name(speed, load, seed)
+        results.write_history(path, seed=seed, preset=PAPER_PRESET)
+    return (row, results) if keep else (row, None)
 
 
 def run_grid(case: PaperCase, progress: bool = True,
              history_dir: str | os.PathLike | None = None) -> list[dict]:
     """Summary rows of every (load, seed, speed) passage of the case, in grid order; with
     ``history_dir``, each passage's time histories are written there too (Parquet)."""
+    return run_grid_keeping(case, None, progress, history_dir)[0]
+
+
+def run_grid_keeping(case: PaperCase, keep: tuple[float, str, int] | None,
+                     progress: bool = True, history_dir: str | os.PathLike | None = None
+                     ) -> tuple[list[dict], object]:
+    """``run_grid``, and the ``Results`` of the passage ``keep`` = (speed [km/h], load,
+    seed) of the grid (None if ``keep`` is None or not in the grid): the figures and the
+    recording take it from the grid instead of running it again."""
     tasks = [(v, load, case.irregularity, seed, tuple(case.band), case.short_wave,
-              case.contact, history_dir) for load in case.loads for seed in case.seeds
-             for v in case.speeds_kmh]
+              case.contact, history_dir, (v, load, seed) == keep)
+             for load in case.loads for seed in case.seeds for v in case.speeds_kmh]
     bar = _progress(len(tasks), progress)
     rows: list[dict] = []
+    kept = None
     if case.workers == 1:
-        for t in tasks:
-            rows.append(_task(t))
-            bar.update(1)
+        done = map(_task, tasks)
     else:
-        with ProcessPoolExecutor(max_workers=min(case.workers, len(tasks))) as pool:
-            for row in pool.map(_task, tasks):
-                rows.append(row)
-                bar.update(1)
+        pool = ProcessPoolExecutor(max_workers=min(case.workers, len(tasks)))
+        done = pool.map(_task, tasks)
+    try:
+        for row, results in done:
+            rows.append(row)
+            kept = results if results is not None else kept
+            bar.update(1)
+    finally:
+        if case.workers != 1:
+            pool.shutdown(cancel_futures=True)
     bar.close()
-    return rows
+    return rows, kept
 
 
 class _NoBar:

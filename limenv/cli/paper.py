@@ -16,10 +16,9 @@ from limenv.paper import (
     PaperCase,
     check_out_dir,
     default_out_dir,
-    env_passage,
     format_table,
     history_name,
-    run_grid,
+    run_grid_keeping,
     table,
     write_figures,
     write_outputs,
@@ -75,18 +74,15 @@ def run(args) -> int:
         history_dir = check_out_dir(args.history)
         history_dir.mkdir(parents=True, exist_ok=True)
         check_history_path(history_dir / "passage.parquet")
-    rows = run_grid(case, progress=not args.json, history_dir=args.history)
+    design = 70.0 if 70.0 in case.speeds_kmh else case.speeds_kmh[len(case.speeds_kmh) // 2]
+    keep = (design, case.loads[0], case.seeds[0]) if not args.no_figures or args.rerun else None
+    rows, history = run_grid_keeping(case, keep, progress=not args.json,
+                                     history_dir=args.history)
     tab = table(rows)
     paths = write_outputs(rows, tab, out_dir)
     if args.history:
         paths += [history_dir / history_name(r["speed_kmh"], r["load"], r["seed"])
                   for r in rows]
-    history = None
-    design = 70.0 if 70.0 in case.speeds_kmh else case.speeds_kmh[len(case.speeds_kmh) // 2]
-    if not args.no_figures or args.rerun:
-        _, history = env_passage(design, case.loads[0], case.irregularity, case.seeds[0],
-                                 keep_rows=True, band=case.band, short_wave=case.short_wave,
-                                 contact=case.contact, preset=PAPER_PRESET)
     if not args.no_figures:
         try:
             paths += write_figures(rows, history, out_dir)

@@ -32,6 +32,7 @@ Where the indices use them (``limenv.sim.results.Results.filtered_indices``):
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numpy as np
 
@@ -68,6 +69,20 @@ def _nyquist_fraction(name: str, f: float, dt: float) -> float:
     return w
 
 
+@lru_cache(maxsize=64)
+def _design(order: int, wn: float | tuple[float, float], btype: str) -> np.ndarray:
+    sos = _scipy_signal().butter(order, wn, btype=btype, output="sos")
+    sos.flags.writeable = False
+    return sos
+
+
+def _butter(order: int, wn: float | tuple[float, float], btype: str) -> np.ndarray:
+    """``scipy.signal.butter(order, wn, btype, output="sos")``, designed once per
+    process for each design (the passages of a sweep share a handful; a design takes
+    about 1 ms); a fresh copy (``sosfilt`` needs a writable one)."""
+    return _design(order, wn, btype).copy()
+
+
 def _run(sos: np.ndarray, x: np.ndarray) -> np.ndarray:
     # sosfiltfilt needs a record longer than its edge padding: shorter ones are padded
     # as far as they allow (odd extension keeps a constant a constant).
@@ -79,8 +94,8 @@ def lowpass(x, dt: float, cutoff_hz: float, order: int = FILTER_ORDER) -> np.nda
     """Zero-phase Butterworth low-pass of ``x`` sampled every ``dt`` [s] (gain in the
     module docstring: 1 at DC, 1/2 at ``cutoff_hz``)."""
     x = _signal(x)
-    sos = _scipy_signal().butter(integer("order", order, 1, 8), _nyquist_fraction("cutoff_hz",
-                        cutoff_hz, dt), btype="lowpass", output="sos")
+    sos = _butter(integer("order", order, 1, 8), _nyquist_fraction("cutoff_hz", cutoff_hz, dt),
+                  "lowpass")
     return _run(sos, x)
 
 
@@ -96,8 +111,7 @@ def bandpass(x, dt: float, low_hz: float, high_hz: float,
     hi = _nyquist_fraction("high_hz", high_hz, dt)
     if not lo < hi:
         raise ValueError(f"need low_hz < high_hz, got {low_hz!r}, {high_hz!r}")
-    sos = _scipy_signal().butter(integer("order", order, 1, 8), (lo, hi), btype="bandpass",
-                        output="sos")
+    sos = _butter(integer("order", order, 1, 8), (lo, hi), "bandpass")
     return _run(sos, x)
 
 

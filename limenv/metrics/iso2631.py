@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -102,9 +103,19 @@ def iso2631_weighted(acc, dt: float, weighting: str = "Wk") -> np.ndarray:
     x = time_history("acc", acc)
     dt = v.positive("dt", dt)
     n = x.shape[-1]
-    f = np.fft.rfftfreq(n, d=dt)
-    spectrum = np.fft.rfft(x, axis=-1) * iso2631_weighting_response(f, weighting)
+    weighting = str(v.one_of("weighting", weighting, WEIGHTINGS))
+    spectrum = np.fft.rfft(x, axis=-1) * _record_response(n, dt, weighting)
     return np.fft.irfft(spectrum, n=n, axis=-1)
+
+
+@lru_cache(maxsize=32)
+def _record_response(n: int, dt: float, weighting: str) -> np.ndarray:
+    """The weighting's response at the FFT frequencies of a record of ``n`` samples every
+    ``dt`` [s], computed once per process for each (the cars of a passage, the passages of
+    a sweep share it), read-only."""
+    response = iso2631_weighting_response(np.fft.rfftfreq(n, d=dt), weighting)
+    response.flags.writeable = False
+    return response
 
 
 def iso2631_weighted_rms(acc, dt: float, weighting: str = "Wk"):

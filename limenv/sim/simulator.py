@@ -8,6 +8,7 @@ environment and the sweeps use it); ``Simulator`` is the single-passage front en
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 from collections.abc import Sequence
 from functools import lru_cache
 
@@ -84,6 +85,12 @@ def _car_of(s: Scenario):
 @lru_cache(maxsize=8)
 def _band_filtered(profile, band):
     return profile.band_filtered(band)
+
+
+# The last irregularity tables drawn in this process (BatchSimulator.irregularity_table):
+# key -> (read-only table, generator state after the draw).
+_DRAWN: OrderedDict[tuple, tuple[np.ndarray, dict]] = OrderedDict()
+_MAX_DRAWN = 16  # about 1 MB each for the paper case's 0.1 m band
 
 
 def _taper(x: np.ndarray, x_start: float, length: float) -> np.ndarray:
@@ -208,29 +215,64 @@ class BatchSimulator:
 
     def irregularity_table(self, scenario: Scenario, rng: np.random.Generator) -> np.ndarray:
         """Wheelset irregularity table, faded in: a new sample drawn from ``rng``, or the
-        scenario's measured profile (``rng`` unused)."""
+        scenario's measured profile (``rng`` unused).
+
+        A drawn sample depends only on the state of ``rng``, the track and the train's
+        geometry, not on the speed or the load case: the last tables drawn in this process
+        are kept (``_DRAWN``, keyed by all of these) and a draw from the same state returns
+        a copy of the kept one and leaves ``rng`` in the state the draw left it in, so the
+        passages of one seed at every speed and load (``limenv paper``) draw it once."""
         if scenario.irregularity == "none" and scenario.short_wave == "none":
             return np.zeros((self.n_grid, 3, 3))
-        x = self.track_start + self.irr_dx * np.arange(self.n_grid)
-        # zero behind the front axle's start: every axle starts on a perfect track
-        w = _taper(x, self.x_front0, scenario.taper)
         if scenario.profile is not None:
-            table = self._profile_table(scenario, x, np.any(w != 0.0, axis=0))
-        else:
-            # the contact-patch filter belongs to the short-wave input (see README, Track input)
-            patch = scenario.contact_patch_length if scenario.short_wave != "none" else 0.0
-            sample = make_irregularity(scenario.irregularity, rng, self.track_start,
-                                       self.track_end, band=scenario.spectrum_band,
-                                       short_wave=scenario.short_wave,
-                                       contact_patch_length=patch)
-            table = sample.wheelset_table(self.track_start, self.irr_dx, self.n_grid,
-                                          self.car.contact_half_spacing)
+            return self._faded(scenario, self._profile_table(scenario, self._grid_x(),
+                               np.any(self._fade(scenario) != 0.0, axis=0)))
+        key = self._draw_key(scenario, rng)
+        kept = _DRAWN.get(key)
+        if kept is not None:
+            _DRAWN.move_to_end(key)
+            table, state = kept
+            rng.bit_generator.state = state
+            return table.copy()
+        # the contact-patch filter belongs to the short-wave input (see README, Track input)
+        patch = scenario.contact_patch_length if scenario.short_wave != "none" else 0.0
+        sample = make_irregularity(scenario.irregularity, rng, self.track_start,
+                                   self.track_end, band=scenario.spectrum_band,
+                                   short_wave=scenario.short_wave, contact_patch_length=patch)
+        table = self._faded(scenario, sample.wheelset_table(
+            self.track_start, self.irr_dx, self.n_grid, self.car.contact_half_spacing))
+        table.flags.writeable = False
+        _DRAWN[key] = (table, rng.bit_generator.state)
+        if len(_DRAWN) > _MAX_DRAWN:
+            _DRAWN.popitem(last=False)
+        return table.copy()
+
+    def _grid_x(self) -> np.ndarray:
+        return self.track_start + self.irr_dx * np.arange(self.n_grid)
+
+    def _fade(self, scenario: Scenario) -> np.ndarray:
+        # zero behind the front axle's start: every axle starts on a perfect track
+        return _taper(self._grid_x(), self.x_front0, scenario.taper)
+
+    def _faded(self, scenario: Scenario, table: np.ndarray) -> np.ndarray:
+        """``table`` (n_grid, wheelsets, value and two derivatives) faded in."""
+        w = self._fade(scenario)
         out = np.empty_like(table)
         out[:, :, 0] = w[0, :, None] * table[:, :, 0]
         out[:, :, 1] = w[1, :, None] * table[:, :, 0] + w[0, :, None] * table[:, :, 1]
         out[:, :, 2] = (w[2, :, None] * table[:, :, 0] + 2 * w[1, :, None] * table[:, :, 1]
                         + w[0, :, None] * table[:, :, 2])
         return out
+
+    def _draw_key(self, scenario: Scenario, rng: np.random.Generator) -> tuple:
+        """Everything a drawn, faded table depends on."""
+        patch = scenario.contact_patch_length if scenario.short_wave != "none" else 0.0
+        return (type(rng.bit_generator).__name__, repr(rng.bit_generator.state),
+                scenario.irregularity, tuple(scenario.spectrum_band), scenario.short_wave,
+                float(patch), float(scenario.taper), float(self.track_start),
+                float(self.track_end), float(self.irr_dx), int(self.n_grid),
+                float(self.x_front0),
+                np.asarray(self.car.contact_half_spacing, dtype=float).tobytes())
 
     def _profile_table(self, scenario: Scenario, x: np.ndarray, used: np.ndarray) -> np.ndarray:
         """Table of the measured profile (band-filtered if ``scenario.band`` is set) at the
