@@ -34,6 +34,12 @@ PAPER_PRESET = "paper_case"
 PAPER_BAND = PAPER_CASE.band  # wavelength band [m]
 PAPER_SHORT_WAVE = PAPER_CASE.short_wave  # short-wave component (limenv.track.shortwave)
 PAPER_CONTACT = PAPER_CASE.contact  # wheel-rail contact (limenv.vehicle.contact)
+# Control step of a passive passage [s] (1000 physics steps of 1 ms): with zero action the
+# actuators hold zero force and the motors their full current whatever the control step,
+# so the passage's rows are those of the default 0.01 s bit for bit (tests/test_paper.py),
+# in 18 env steps at 70 km/h instead of 1224 (the env's own work per control step, about
+# 0.1 ms, was a fifth of a passage's CPU time; benchmarks/README.md, limenv paper).
+PASSIVE_CTRL_DT = 1.0
 
 
 @dataclass(frozen=True)
@@ -70,10 +76,12 @@ class PaperCase:
 
 def env_passage(speed_kmh: float, load: str, irregularity: str, seed: int,
                 keep_rows: bool = False, band=(1.0, 80.0), short_wave: str = "none",
-                contact: str = "rigid", preset: str = "training_task"):
+                contact: str = "rigid", preset: str = "training_task",
+                ctrl_dt: float = PASSIVE_CTRL_DT):
     """One passive passage through ``gym.make("LimBridge-v0", preset=preset)`` with the
-    given track and contact; returns its summary row, which names the preset (and the
-    ``Results`` when ``keep_rows``)."""
+    given track and contact, in control steps of ``ctrl_dt`` [s] (``PASSIVE_CTRL_DT``;
+    zero action, so the rows do not depend on it); returns its summary row, which names
+    the preset (and the ``Results`` when ``keep_rows``)."""
     import gymnasium as gym
 
     import limenv  # noqa: F401  (registers LimBridge-v0)
@@ -81,7 +89,7 @@ def env_passage(speed_kmh: float, load: str, irregularity: str, seed: int,
 
     env = gym.make("LimBridge-v0", preset=preset, speed_kmh=speed_kmh, load=load,
                    irregularity=irregularity, band=tuple(band), short_wave=short_wave,
-                   contact=contact)
+                   contact=contact, ctrl_dt=ctrl_dt)
     results = rollout(env, None, seed).results
     env.close()
     row = summary_row(results, seed, preset=preset)
@@ -94,38 +102,50 @@ def history_name(speed_kmh: float, load: str, seed: int) -> str:
 
 
 def _task(args):
-    *passage, history_dir = args
+    *passage, history_dir, keep = args
     speed, load, irregularity, seed, band, short_wave, contact = passage
-    if history_dir is None:
-        return env_passage(speed, load, irregularity, seed, band=band, short_wave=short_wave,
-                           contact=contact, preset=PAPER_PRESET)
     row, results = env_passage(speed, load, irregularity, seed, keep_rows=True, band=band,
                                short_wave=short_wave, contact=contact, preset=PAPER_PRESET)
-    path = Path(history_dir) / history_name(speed, load, seed)
-    results.write_history(path, seed=seed, preset=PAPER_PRESET)
-    return row
+    if history_dir is not None:
+        path = Path(history_dir) / history_name(speed, load, seed)
+        results.write_history(path, seed=seed, preset=PAPER_PRESET)
+    return (row, results) if keep else (row, None)
 
 
 def run_grid(case: PaperCase, progress: bool = True,
              history_dir: str | os.PathLike | None = None) -> list[dict]:
     """Summary rows of every (load, seed, speed) passage of the case, in grid order; with
     ``history_dir``, each passage's time histories are written there too (Parquet)."""
+    return run_grid_keeping(case, None, progress, history_dir)[0]
+
+
+def run_grid_keeping(case: PaperCase, keep: tuple[float, str, int] | None,
+                     progress: bool = True, history_dir: str | os.PathLike | None = None
+                     ) -> tuple[list[dict], object]:
+    """``run_grid``, and the ``Results`` of the passage ``keep`` = (speed [km/h], load,
+    seed) of the grid (None if ``keep`` is None or not in the grid): the figures and the
+    recording take it from the grid instead of running it again."""
     tasks = [(v, load, case.irregularity, seed, tuple(case.band), case.short_wave,
-              case.contact, history_dir) for load in case.loads for seed in case.seeds
-             for v in case.speeds_kmh]
+              case.contact, history_dir, (v, load, seed) == keep)
+             for load in case.loads for seed in case.seeds for v in case.speeds_kmh]
     bar = _progress(len(tasks), progress)
     rows: list[dict] = []
+    kept = None
     if case.workers == 1:
-        for t in tasks:
-            rows.append(_task(t))
-            bar.update(1)
+        done = map(_task, tasks)
     else:
-        with ProcessPoolExecutor(max_workers=min(case.workers, len(tasks))) as pool:
-            for row in pool.map(_task, tasks):
-                rows.append(row)
-                bar.update(1)
+        pool = ProcessPoolExecutor(max_workers=min(case.workers, len(tasks)))
+        done = pool.map(_task, tasks)
+    try:
+        for row, results in done:
+            rows.append(row)
+            kept = results if results is not None else kept
+            bar.update(1)
+    finally:
+        if case.workers != 1:
+            pool.shutdown(cancel_futures=True)
     bar.close()
-    return rows
+    return rows, kept
 
 
 class _NoBar:
