@@ -69,7 +69,7 @@ def test_numpy_scalars_and_other_real_types_are_accepted_as_their_values():
 @pytest.mark.parametrize("name, value", [
     ("speed_kmh", "70"), ("speed_kmh", True), ("n_cars", "2"), ("n_cars", True),
     ("ctrl_dt", "0.01"), ("band", "1, 80"), ("load", 2), ("control", 1),
-    ("irregularity", None), ("current_delta", 0.1 + 0j), ("bridge", "paper"),
+    ("irregularity", None), ("current_delta", 0.1 + 0j), ("bridge", 3.5),
     ("max_episode_steps", "100"), ("w_gap", [0.5]),
 ])
 def test_values_of_the_wrong_type_are_a_type_error_naming_the_argument(name, value):
@@ -179,7 +179,7 @@ BAD_SCENARIO_VALUES = {
     "band": (0.01, 80.0), "short_wave": "gravel", "contact_patch_length": 0.1,
     "run_in": -1.0, "run_out": 2e4, "taper": -1.0, "dt": 0.5, "actuator_tau": -1.0,
     "lim_tol": 0.0, "plate_follows_track": 1, "contact": "soft", "hertz": "stiff", "creep": "dry",
-    "bridge": "paper", "vehicle": "paper",
+    "bridge": "no_such_bridge.yaml", "vehicle": "paper",
 }
 
 

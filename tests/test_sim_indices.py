@@ -38,11 +38,15 @@ def test_filtered_offload_and_derailment_factors_follow_their_definition(results
     dpp_max = qp_max = -np.inf
     for w in range(P.shape[2]):
         pf = [_lowpass_ba(P[:, 0, w, side], dt, 20.0) for side in (0, 1)]
-        hf = _lowpass_ba(H[:, 0, w], dt, 20.0)
+        # per wheel (EN 14363): the rigid wheelset's H on its flange-side wheel, then
+        # filtered wheel by wheel
+        hw = H[:, 0, w]
+        qf = [_lowpass_ba(np.where(hw >= 0.0, hw, 0.0), dt, 20.0),
+              _lowpass_ba(np.where(hw < 0.0, hw, 0.0), dt, 20.0)]
         for side in (0, 1):
             dpp = (p_static[w, side] - pf[side]) / p_static[w, side]
             dpp_max = max(dpp_max, dpp[on].max())
-        qp = np.abs(hf) / np.where(hf >= 0.0, pf[0], pf[1])
+        qp = np.maximum(np.abs(qf[0]) / pf[0], np.abs(qf[1]) / pf[1])
         for i in range(qp.size - window + 1):
             if on[i + half]:
                 qp_max = max(qp_max, qp[i:i + window].mean())

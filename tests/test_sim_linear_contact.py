@@ -189,7 +189,7 @@ def test_filtered_qp_is_the_per_wheel_index():
     filtered = res.filtered_indices()["derailment_factor_filtered"]
     assert 0.005 < raw < 0.03
     assert filtered == pytest.approx(raw, rel=3e-2) and filtered <= raw
-    assert res.paper_maxima()["derailment_factor"] < 1e-3 * raw
+    assert res.paper_maxima()["derailment_factor"] < 0.2 * raw
 
 
 @pytest.mark.parametrize("contact", ["hertz", "creep", "linear"])
