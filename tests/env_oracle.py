@@ -15,19 +15,22 @@ import numpy as np
 from limenv.env._kernels import close_steps
 from limenv.sim.kernel import STATUS_OK
 
-STATE_FIELDS = ("q", "qd", "qdd", "u", "ud", "udd", "t", "f_act", "lim_u", "lim_w", "status",
-                "ct_f", "cr_f")
+STATE_FIELDS = ("q", "qd", "qdd", "u", "ud", "udd", "t", "f_act", "lim_u", "lim_w", "status")
+
+
+def _arrays(e) -> list[np.ndarray]:
+    """The solver state's arrays and the contact's state arrays (its model's ``State``)."""
+    st = e.sim.state
+    return [getattr(st, f) for f in STATE_FIELDS] + list(e.sim.contact_state)
 
 
 def save(e, mask) -> list[np.ndarray]:
-    st = e.sim.state
-    return [getattr(st, f)[mask].copy() for f in STATE_FIELDS]
+    return [a[mask].copy() for a in _arrays(e)]
 
 
 def restore(e, mask, saved) -> None:
-    st = e.sim.state
-    for f, val in zip(STATE_FIELDS, saved, strict=True):
-        getattr(st, f)[mask] = val
+    for a, val in zip(_arrays(e), saved, strict=True):
+        a[mask] = val
 
 
 def advance(e) -> None:

@@ -94,7 +94,7 @@ BAD = [
     ("    height: 1.7 ", "    height: -1.7 ", "height: -1.7",
      "sections.box.height must be a number in (0, 20] m, got -1.7"),
     ("modes: 40 ", "modes: 4000 ", "modes: 4000",
-     "modes must be an integer in [1, 225], got 4000"),
+     "modes must be an integer from the number of the deck's first vertical mode"),
     ("web_top_spacing: 5.4 ", "web_top_spacing: 9.5 ", "web_top_spacing: 9.5",
      "sections.box.web_top_spacing must be in (0.0, 9.3), got 9.5"),
     ("    depth: 2.0  ", "    depth: 0  ", "depth: 0 ",

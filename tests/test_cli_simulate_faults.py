@@ -41,7 +41,7 @@ def test_stopped_passage_reports_one_line_and_keeps_its_outputs(tmp_path, capsys
     assert code == EXIT_STOPPED
     assert err.count("\n") == 1 and text in err and "Traceback" not in err
     row = json.loads(out)
-    assert row["status"] == status and row["stopped"] == text
+    assert row["solver_status"] == status and row["stopped"] == text
     # the partial history is the passage the Python API keeps in its exception, bit for bit
     with pytest.raises(SimulationError) as caught:
         Simulator(scenario_from(irregularity=str(profile), n_cars=1, n_modes=8,

@@ -51,7 +51,7 @@ def _column(path, entity, component):
 
 def test_series_equal_the_passage_step_by_step(passage, recorded):
     n = passage.rows.shape[0]
-    for name in ("gap", "carbody_acc", "qp_flange", "dpp", "deck_disp", "deck_acc",
+    for name in ("gap", "carbody_acc", "qp_wheel", "dpp", "deck_disp", "deck_acc",
                  "actuator_force"):
         t, vals = read_series(recorded, f"/metrics/{name}")
         assert vals.shape == (n, passage[name][0].size)

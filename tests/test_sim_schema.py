@@ -20,9 +20,9 @@ def test_schema_lays_out_every_series_by_its_axes():
     """Offsets follow the series order, each series as large as the product of its axis
     sizes; column(), view() and the kernel's Layout agree."""
     sizes = dict(car=3, motor=2, span=4, direction=2, point=6, wheelset=4, side=2, actuator=5,
-                 contact_wheelset=4)
+                 contact_wheelset=4, guided_wheelset=3)
     schema = OutputSchema.build(n_cars=3, n_motors=2, n_spans=4, n_points=6, n_wheelsets=4,
-                                n_actuators=5, n_contact_wheelsets=4)
+                                n_actuators=5, n_contact_wheelsets=4, n_guided_wheelsets=3)
     pos = 0
     for s in OUTPUT_SERIES:
         sig = schema[s.name]

@@ -16,7 +16,7 @@ EXIT_STATUS_TEXT = (
     "any simulation, nothing written); 3 the passage stopped on a physical failure (motor "
     "struck the reaction plate, wheel-rail contact or LIM iteration did not converge, "
     "non-finite state): one line on stderr says which and when, and the maxima, the JSON "
-    "(its 'status' and 'stopped'), --history and --rerun cover the passage up to the stop.")
+    "(its 'solver_status' and 'stopped'), --history and --rerun cover the passage up to the stop.")
 
 
 def register(subparsers) -> None:
@@ -75,7 +75,6 @@ def run(args) -> int:
     except SimulationError as exc:  # keep what ran: maxima, history and recording to the stop
         results, stopped = exc.results, str(exc)
     row = summary_row(results, args.seed, preset=args.preset)
-    row["status"] = int(results.status)
     if args.history:
         results.write_history(args.history, rate_hz=args.history_rate, seed=args.seed,
                               preset=args.preset)

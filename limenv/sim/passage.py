@@ -47,7 +47,8 @@ def summary_row(results: Results, seed: int | None,
     A measured profile is recorded by its file name (``irregularity``) and content hash
     (``profile_sha256``); its ``seed`` is None, as seeds do not change it. ``stopped`` is
     None for a complete passage, else why it stopped (its maxima are then over the part
-    that ran; NaN for quantities taken on the bridge when the train never reached it).
+    that ran; NaN for quantities taken on the bridge when the train never reached it), and
+    ``solver_status`` the solver's status code (0: ran to its end).
     ``preset``, when given, is the preset the scenario started from (``limenv.sim.presets``).
     """
     s = results.scenario
@@ -59,6 +60,7 @@ def summary_row(results: Results, seed: int | None,
         "seed": seed if profile is None else None,
         "n_modes": s.bridge.n_modes, "n_spans": s.bridge.n_spans, "dt": s.dt,
         "stopped": None if results.status == STATUS_OK else STATUS_TEXT[results.status],
+        "solver_status": int(results.status),
     }
     if profile is not None:
         row["profile_sha256"] = profile.content_hash

@@ -17,7 +17,8 @@ from limenv.sweep.task import STATUS_OK
 
 STATS = ("mean", "std", "p95")
 # Columns that describe a row rather than measure it.
-_NOT_METRICS = {"key", "status", "error", "seed", "stopped", *PARAMETER_KEYS}
+_NOT_METRICS = {"key", "status", "error", "seed", "stopped", "solver_status",
+                *PARAMETER_KEYS}
 PRINTED = (*PAPER_TABLE, "sperling_vertical", "sperling_lateral")
 
 
