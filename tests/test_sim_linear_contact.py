@@ -8,10 +8,10 @@ import sys
 import gymnasium as gym
 import numpy as np
 import pytest
-from naive import DenseTwin
+from test_sim_kernel import _against_dense_twin
 
 import limenv  # noqa: F401  (registers LimBridge-v0)
-from limenv.sim import BatchSimulator, Scenario, Simulator
+from limenv.sim import Scenario, Simulator
 from limenv.sim.contacts import CONTACT_MODES, CONTACTS
 from limenv.track import MeasuredProfile
 from limenv.vehicle.contact import HertzContact
@@ -20,31 +20,17 @@ from limenv.vehicle.contact import HertzContact
 def test_linear_kernel_equals_dense_twin():
     """The kernel (the excitation k_H0 r outside the condensed car matrices) and the dense
     twin (full matrices, a spring k_H0 per wheel) agree to 1e-9 relative on a rough
-    short-wave track with the cars on the bridge, wheel loads included."""
-    b = BatchSimulator([Scenario(speed_kmh=80.0, run_in=3.0, n_cars=2, contact="linear",
-                                 band=(0.3, 80.0), short_wave="sato_rough", lim_tol=1e-12)])
-    b.reset(0, np.random.default_rng(3))
-    twin = DenseTwin(b)
-    currents = np.ones(b.n_motors)
-    act = np.zeros((2, b.n_actuators // 2))
-    act[0, 1] = 2e3
-    diff_q = diff_u = diff_P = scale_q = scale_u = scale_P = 0.0
-    col = b.schema.column("wheel_load", 0, 0, 0)
-    for _ in range(300):
-        out, _ = b.step(1, currents[None], act.reshape(1, -1))
-        twin.step(currents, act)
-        diff_q = max(diff_q, np.abs(b.state.q[0] - twin.q).max())
-        diff_u = max(diff_u, max(np.abs(b.state.u[0, c] - twin.u(c)).max() for c in range(2)))
-        scale_q = max(scale_q, np.abs(twin.q).max())
-        scale_u = max(scale_u, np.abs(twin.X[: -twin.n]).max())
-        got = out[0, 0, col:col + 16]
-        diff_P = max(diff_P, np.abs(got - twin.ct_P.ravel()).max())
-        scale_P = max(scale_P, np.abs(twin.ct_P).max())
-    assert b.state.status[0] == 0
-    assert out[0, 0, b.layout.x_front] > 3.0
-    assert diff_q < 1e-9 * scale_q
-    assert diff_u < 1e-9 * scale_u
-    assert diff_P < 1e-9 * scale_P
+    short-wave track with the cars on the bridge, wheel loads included (the runner of the
+    Hertz and creep twins, ``test_sim_kernel``)."""
+    worst = {"diff": 0.0, "scale": 0.0}
+
+    def wheel_loads(out, b, twin):
+        got = out[0, 0, b.layout.wheel_load:b.layout.wheel_load + 16]
+        worst["diff"] = max(worst["diff"], np.abs(got - twin.ct_P.ravel()).max())
+        worst["scale"] = max(worst["scale"], np.abs(twin.ct_P).max())
+
+    _against_dense_twin("linear", {(0, 1): 2e3}, wheel_loads)
+    assert worst["diff"] < 1e-9 * worst["scale"]
 
 
 def _wheel_loads(contact: str, scale: float) -> np.ndarray:
