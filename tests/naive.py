@@ -330,6 +330,29 @@ def naive_apply_contact_forces(m, b, ct_f, ubar, fc):
     return (ubar + (Kinv @ N @ ct_f.T).T, fc - (m.Q[b] @ Kinv @ N @ ct_f.T).T)
 
 
+def naive_apply_creep_forces(m, b, cr_f, ubar, fc):
+    """(ubar, fc) with the guidance forces: Khat^-1 N E and -Q Khat^-1 N E through the
+    lateral and yaw rows, and the lateral force reversed on each wheelset's track
+    coordinate."""
+    N = m.cr_rows[b].T  # (nf, ncr)
+    Kinv = m.Khat_inv[b]
+    fc = fc - (m.Q[b] @ Kinv @ N @ cr_f.T).T
+    for w in range(cr_f.shape[1] // 2):
+        fc[:, m.ws_iface[w, 0]] -= cr_f[:, 2 * w]
+    return ubar + (Kinv @ N @ cr_f.T).T, fc
+
+
+def naive_creep_wheel_outputs(cr_Q, ct_P):
+    """(each wheel's lateral force on its rail, the per-wheel Q/P of the worse wheel) from
+    the rails' lateral forces on the wheels and the wheel loads (n_cars, 2 n_ws)."""
+    n_cars, n = cr_Q.shape
+    Q = -cr_Q.reshape(n_cars, n // 2, 2)
+    P = ct_P.reshape(n_cars, n // 2, 2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(P > 0.0, np.abs(Q) / P, np.inf)
+    return Q, ratio.max(axis=2)
+
+
 def naive_contact_forces(m, b, u1, ct_r, ct_f):
     """Hertz forces (n_cars, nc), the Newton update of ct_f and its largest relative change,
     from the dense compliance N^T Khat^-1 N restricted to each wheelset's two contacts."""

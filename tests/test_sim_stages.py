@@ -266,6 +266,34 @@ def test_contact_stages():
     assert change == pytest.approx(want_change, rel=1e-12)
 
 
+def test_creep_application_and_wheel_output_stages():
+    """contact='creep': the guidance forces on the car and its interface (and reversed on
+    the deck's lateral coordinate), and each wheel's lateral force and Q/P into the row,
+    against their numpy twins (a wheel off its rail: Q/P infinite)."""
+    batch = BatchSimulator([Scenario(speed_kmh=75.0, n_cars=2, run_in=3.0, contact="creep")])
+    batch.reset(B, np.random.default_rng(4))
+    m = naive.model_view(batch)
+    rng = np.random.default_rng(2)
+    n_cars, nf, ni, ncr = 2, m.M.shape[1], m.iface_comp.shape[0], m.cr_rows.shape[1]
+    cr_f = rng.normal(size=(n_cars, ncr)) * 1e3
+    ubar0, fc0 = rng.normal(size=(n_cars, nf)) * 1e-4, rng.normal(size=(n_cars, ni)) * 1e4
+    ubar, fc = ubar0.copy(), fc0.copy()
+    stages.apply_creep_forces(cr_f, m.cr_KB[B], m.cr_QKB[B], m.ws_iface, ubar, fc)
+    want_ubar, want_fc = naive.naive_apply_creep_forces(m, B, cr_f, ubar0, fc0)
+    close(ubar, want_ubar)
+    close(fc, want_fc)
+    cr_Q = rng.normal(size=(n_cars, ncr)) * 1e3
+    ct_P = np.abs(rng.normal(size=(n_cars, ncr))) * 6e4
+    ct_P[1, 3] = 0.0  # a wheel off its rail
+    lay = batch.layout
+    row = np.zeros(lay.width)
+    stages.creep_wheel_outputs(cr_Q, ct_P, row, lay)
+    want_Q, want_qp = naive.naive_creep_wheel_outputs(cr_Q, ct_P)
+    assert np.isinf(want_qp[1, 1])
+    close(row[lay.wheel_lateral_force:lay.wheel_lateral_force + want_Q.size], want_Q.ravel())
+    close(row[lay.qp_wheel:lay.qp_wheel + want_qp.size], want_qp.ravel())
+
+
 def test_step_is_the_pipeline_of_the_twins():
     """The compiled step equals the stage twins chained in the driver's order (dense solve),
     over steps with the train entering the bridge, random currents and actuator commands."""
