@@ -14,6 +14,7 @@ import math
 import numbers
 from collections.abc import Iterable
 from decimal import Decimal
+from pathlib import Path
 
 import numpy as np
 
@@ -119,3 +120,15 @@ def pair(name: str, value, what: str) -> tuple:
     if len(value) != 2:
         raise ValueError(f"{name} must be {what}, got {value!r}")
     return value[0], value[1]
+
+
+def file_version(path, what: str) -> tuple[str, int, int]:
+    """(path, modification time [ns], size) of the file at ``path``: the key under which a
+    loader caches what it read, so that a changed file is read again. ValueError naming
+    ``what`` (e.g. 'profile') when the file cannot be read."""
+    p = Path(path)
+    try:
+        st = p.stat()
+    except OSError as exc:
+        raise ValueError(f"cannot read {what} {str(p)!r}: {exc.strerror}") from None
+    return str(p), st.st_mtime_ns, st.st_size

@@ -21,6 +21,7 @@ from functools import lru_cache
 from pathlib import Path
 
 from limenv.bridge.config import DAMPING_MODELS, BoxSectionConfig, BridgeConfig, PierConfig
+from limenv.validation import file_version
 
 FORMAT = "limenv-bridge 1"
 DATA = Path(__file__).resolve().parent / "data"
@@ -215,6 +216,16 @@ def _same(r: _Reader, where: str, items: list, what: str, why: str) -> None:
                                f"{first!r}: {why}")
 
 
+def _section_name(r: _Reader, label: str, node, sections: dict, table: str) -> tuple:
+    """(name, node) of a reference ``label`` to an entry of the file's ``table`` of
+    sections, or the error naming the entries."""
+    name = r.scalar(node)
+    if not isinstance(name, str) or name not in sections:
+        raise r.fail(node, f"{label} must name an entry of {table} "
+                           f"({', '.join(sections) or 'none given'}), got {name!r}")
+    return name, node
+
+
 def _spans(r: _Reader, entries: dict, sections: dict) -> tuple[int, float, str]:
     nodes = r.sequence("spans", entries["spans"][1])
     lengths, names = [], []
@@ -222,12 +233,8 @@ def _spans(r: _Reader, entries: dict, sections: dict) -> tuple[int, float, str]:
         items = r.mapping(f"spans[{i}]", node, required=("length", "section"))
         lengths.append((r.number(f"spans[{i}].length", items["length"][1], _LENGTH),
                         items["length"][1]))
-        name = r.scalar(items["section"][1])
-        if not isinstance(name, str) or name not in sections:
-            raise r.fail(items["section"][1],
-                         f"spans[{i}].section must name an entry of sections "
-                         f"({', '.join(sections) or 'none given'}), got {name!r}")
-        names.append((name, items["section"][1]))
+        names.append(_section_name(r, f"spans[{i}].section", items["section"][1], sections,
+                                   "sections"))
     _same(r, "spans", lengths, "length", "the frame model builds equal spans; give every "
                                           "span the same length")
     _same(r, "spans", names, "section", "the frame model builds one girder section; give "
@@ -256,12 +263,8 @@ def _piers(r: _Reader, entries: dict, n_spans: int, pier_sections: dict):
                           optional=("elements",))
         heights.append((r.number(f"piers[{i}].height", items["height"][1], _LENGTH),
                         items["height"][1]))
-        name = r.scalar(items["section"][1])
-        if not isinstance(name, str) or name not in pier_sections:
-            raise r.fail(items["section"][1],
-                         f"piers[{i}].section must name an entry of pier_sections "
-                         f"({', '.join(pier_sections) or 'none given'}), got {name!r}")
-        names.append((name, items["section"][1]))
+        names.append(_section_name(r, f"piers[{i}].section", items["section"][1],
+                                   pier_sections, "pier_sections"))
         n_el = (r.number(f"piers[{i}].elements", items["elements"][1],
                          _Num(1, 100, integer=True))
                 if "elements" in items else PierConfig.n_elements)
@@ -373,11 +376,7 @@ def load_bridge(path: str | os.PathLike) -> BridgeConfig:
     e.g. ``'paper'``); read again only when the file changed. Raises ``BridgeFileError``
     (a ValueError) with ``FILE:LINE:`` for a bad file."""
     p = bridge_path(path)
-    try:
-        st = p.stat()
-    except OSError as exc:
-        raise ValueError(f"cannot read bridge file {str(p)!r}: {exc.strerror}") from None
-    return _load(str(p), st.st_mtime_ns, st.st_size)
+    return _load(*file_version(p, "bridge file"))
 
 
 def _yaml_number(x) -> str:

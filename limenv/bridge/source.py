@@ -16,7 +16,7 @@ from pathlib import Path
 
 from limenv.bridge.config import BridgeConfig
 from limenv.bridge.modal import ModalBridge
-from limenv.validation import ArgumentTypeError
+from limenv.validation import ArgumentTypeError, file_version
 
 
 @lru_cache(maxsize=16)
@@ -28,12 +28,7 @@ def _load_modes(path: str, mtime_ns: int, size: int) -> ModalBridge:
 
 def load_modes_cached(path) -> ModalBridge:
     """``load_modes(path)``, read again only when the file changed."""
-    p = Path(path)
-    try:
-        st = p.stat()
-    except OSError as exc:
-        raise ValueError(f"cannot read modes file {str(p)!r}: {exc.strerror}") from None
-    return _load_modes(str(p), st.st_mtime_ns, st.st_size)
+    return _load_modes(*file_version(path, "modes file"))
 
 
 def bridge_model(bridge):

@@ -9,11 +9,10 @@ from __future__ import annotations
 
 import os
 from functools import lru_cache
-from pathlib import Path
 
 from limenv.track.profile import MeasuredProfile, load_profile_csv
 from limenv.track.spectra import SPECTRUM_NAMES
-from limenv.validation import ArgumentTypeError
+from limenv.validation import ArgumentTypeError, file_version
 
 
 @lru_cache(maxsize=16)
@@ -23,12 +22,7 @@ def _load(path: str, mtime_ns: int, size: int) -> MeasuredProfile:
 
 def load_profile_cached(path) -> MeasuredProfile:
     """``load_profile_csv(path)``, read again only when the file changed."""
-    p = Path(path)
-    try:
-        st = p.stat()
-    except OSError as exc:
-        raise ValueError(f"cannot read profile {str(p)!r}: {exc.strerror}") from None
-    return _load(str(p), st.st_mtime_ns, st.st_size)
+    return _load(*file_version(path, "profile"))
 
 
 def looks_like_path(value: str) -> bool:
