@@ -13,14 +13,13 @@ from limenv.numba_compat import is_named
 from limenv.sim.contacts import hertz
 from limenv.sim.contacts.base import ContactModel, free_wheelset_dofs, wheelset_blocks
 from limenv.sim.contacts.roles import contact_apply, contact_outputs, contact_update
-from limenv.sim.stages.contact import apply_contact_forces, contact_forces
+from limenv.sim.stages.contact import apply_contact_forces
 from limenv.sim.stages.creep import (
     apply_creep_forces,
     creep_forces,
     creep_wheel_outputs,
     guided_wheelset_outputs,
 )
-from limenv.sim.stages.outputs import contact_wheel_outputs, free_wheelset_outputs
 from limenv.vehicle.creep_car import build_creep_car
 
 
@@ -133,8 +132,7 @@ def _apply(cs, cp, cst, cw, ws_iface, ubar, fc):
 def _update(cs, cp, cst, cw, kin):
     if is_named(cp, Passage):
         def impl(cs, cp, cst, cw, kin):
-            vertical_ok = contact_forces(kin[0], cp.rows, cw.r, cp.S, cp.P0, cp.kH, cp.d0, cs.G,
-                                         cst.f, cw.P) <= cs.tol
+            vertical_ok = hertz.vertical_update(cs, cp, cst, cw, kin[0])
             return vertical_ok & (creep_forces(cs, cp, cst, cw, kin) <= cs.tol)
         return impl
 
@@ -143,9 +141,8 @@ def _update(cs, cp, cst, cw, kin):
 def _outputs(cs, cp, cst, cw, u, fk, ws_iface, half_spacing, P_static, row, lay):
     if is_named(cp, Passage):
         def impl(cs, cp, cst, cw, u, fk, ws_iface, half_spacing, P_static, row, lay):
-            contact_wheel_outputs(fk, cw.P, ws_iface, P_static, row, lay)
+            hertz.vertical_outputs(cs, cw, u, fk, ws_iface, P_static, row, lay)
             creep_wheel_outputs(cw.Q, cw.P, row, lay)
-            free_wheelset_outputs(u, cs.dofs, row, lay)
             guided_wheelset_outputs(cw.y, cw.psi, row, lay)
         return impl
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+from numba import njit
 from numba.extending import overload
 
 from limenv.numba_compat import is_named
@@ -81,9 +82,25 @@ def _apply_impl(cs, cp, cst, cw, ws_iface, ubar, fc):
     apply_contact_forces(cst.f, cp.KB, cp.QKB, ubar, fc)
 
 
-def _outputs_impl(cs, cp, cst, cw, u, fk, ws_iface, half_spacing, P_static, row, lay):
+@njit(cache=True, inline="always")
+def vertical_update(cs, cp, cst, cw, u1):
+    """The Newton update of the Hertz forces for the car DOF ``u1``; whether it converged
+    (the update role here, and the vertical part of other contacts' with the same fields:
+    shared ``G``, ``tol``; passage ``rows``, ``S``, ``P0``, ``kH``, ``d0``; state ``f``;
+    scratch ``r``, ``P``)."""
+    return contact_forces(u1, cp.rows, cw.r, cp.S, cp.P0, cp.kH, cp.d0, cs.G, cst.f,
+                          cw.P) <= cs.tol
+
+
+@njit(cache=True, inline="always")
+def vertical_outputs(cs, cw, u, fk, ws_iface, P_static, row, lay):
+    """The wheel outputs of wheels on their own contacts and the free wheelsets' motion."""
     contact_wheel_outputs(fk, cw.P, ws_iface, P_static, row, lay)
     free_wheelset_outputs(u, cs.dofs, row, lay)
+
+
+def _outputs_impl(cs, cp, cst, cw, u, fk, ws_iface, half_spacing, P_static, row, lay):
+    vertical_outputs(cs, cw, u, fk, ws_iface, P_static, row, lay)
 
 
 def share_roles(cls: type, *, input: bool = True, apply: bool = True,
@@ -117,8 +134,7 @@ share_roles(Passage)
 def _update(cs, cp, cst, cw, kin):
     if is_named(cp, Passage):
         def impl(cs, cp, cst, cw, kin):
-            return contact_forces(kin[0], cp.rows, cw.r, cp.S, cp.P0, cp.kH, cp.d0, cs.G, cst.f,
-                                  cw.P) <= cs.tol
+            return vertical_update(cs, cp, cst, cw, kin[0])
         return impl
 
 

@@ -54,7 +54,7 @@ def condense(car, Khat_inv: np.ndarray, Q: np.ndarray, speed: float) -> dict[str
 
 
 @njit(cache=True, inline="always")
-def excitation(r, P0, kH, f):
+def excitation(r, kH, f):
     """``f = k_H0 r`` of every wheel (n_cars, nc)."""
     for c in range(f.shape[0]):
         for w in range(f.shape[1] // 2):
@@ -87,7 +87,7 @@ def _input(cs, cp, cst, cw, xf, v, car_off, iface_off, ws_iface, half_spacing, i
                  irr_x0, irr_dx):
             rail_under_wheels(xf, v, car_off, iface_off, ws_iface, half_spacing, irr, irr_x0,
                               irr_dx, cw.r)
-            excitation(cw.r, cp.P0, cp.kH, cst.f)
+            excitation(cw.r, cp.kH, cst.f)
         return impl
 
 
@@ -106,6 +106,7 @@ MODEL = ContactModel(
     car_args=lambda s: (s.vehicle, s.load, s.hertz),
     build_car=build_hertz_car,
     Shared=Shared, Passage=Passage, State=hertz.State, Scratch=hertz.Scratch,
-    shared=lambda car: Shared(dofs=free_wheelset_dofs(car)), condense=condense, state=hertz.state, scratch=hertz.scratch,
+    shared=lambda car: Shared(dofs=free_wheelset_dofs(car)), condense=condense,
+    state=hertz.state, scratch=hertz.scratch,
     wheel_contacts=lambda passage: passage.P0.shape[1],
 )
