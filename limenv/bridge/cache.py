@@ -29,21 +29,18 @@ goes on without the cache.
 
 from __future__ import annotations
 
-import contextlib
 import functools
 import hashlib
 import logging
-import os
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
+from limenv.disk_cache import ENV_DIR, cache_root, read_entry, switched_on, write_entry
+
 FORMAT = "1"
-ENV_DIR = "LIMENV_CACHE_DIR"
 ENV_SWITCH = "LIMENV_BRIDGE_CACHE"
-_OFF = ("0", "off", "no", "false")
 _SOURCES = ("__init__.py", "cache.py", "config.py", "fem.py", "model.py", "section.py")
 
 logger = logging.getLogger("limenv")
@@ -52,17 +49,12 @@ _warned: set[str] = set()
 
 def enabled() -> bool:
     """Whether builds read and write the disk cache (``LIMENV_BRIDGE_CACHE``)."""
-    return os.environ.get(ENV_SWITCH, "1").strip().lower() not in _OFF
+    return switched_on(ENV_SWITCH)
 
 
 def cache_dir() -> Path:
     """The folder of the bridge entries (see the module docstring)."""
-    root = os.environ.get(ENV_DIR)
-    if root:
-        return Path(root).expanduser() / "bridge"
-    xdg = os.environ.get("XDG_CACHE_HOME")
-    base = Path(xdg).expanduser() if xdg else Path.home() / ".cache"
-    return base / "limenv" / "bridge"
+    return cache_root() / "bridge"
 
 
 def source_stamp(root: Path) -> str:
@@ -93,63 +85,6 @@ def entry_key(kind: str, *parts: bytes | str) -> str:
     return h.hexdigest()
 
 
-def _pack(arrays: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """Arrays as stored: a Fortran-ordered 2-D array transposed (restored by ``_unpack``,
-    with its strides: later products then take the same BLAS path)."""
-    out = {}
-    for name, a in arrays.items():
-        if a.ndim == 2 and a.flags.f_contiguous and not a.flags.c_contiguous:
-            out[f"F:{name}"] = np.ascontiguousarray(a.T)
-        else:
-            out[f"C:{name}"] = np.array(a, order="C")
-    return out
-
-
-def _unpack(stored) -> dict[str, np.ndarray]:
-    out = {}
-    for field in stored.files:
-        order, _, name = field.partition(":")
-        if order == "F":
-            out[name] = np.array(stored[field]).T
-        elif order == "C":
-            out[name] = np.array(stored[field])
-    return out
-
-
-def _read(path: Path, key: str, names: tuple[str, ...]) -> dict[str, np.ndarray] | None:
-    """The arrays of the entry at ``path``; None if it is missing, unreadable, of another
-    key or lacks one of ``names``."""
-    try:
-        with np.load(path, allow_pickle=False) as stored:
-            if "key" not in stored.files or str(stored["key"]) != key:
-                return None
-            arrays = _unpack(stored)
-    except Exception:  # missing, partial, corrupt: rebuild (and rewrite)
-        return None
-    if any(n not in arrays for n in names):
-        return None
-    return arrays
-
-
-def _write(path: Path, key: str, arrays: dict[str, np.ndarray]) -> None:
-    """Write the entry atomically (temporary file in the folder, then ``os.replace``)."""
-    folder = path.parent
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".tmp", dir=folder)
-    except OSError as exc:
-        _warn_once(folder, exc)
-        return
-    try:
-        with os.fdopen(fd, "wb") as f:
-            np.savez(f, key=np.array(key), **_pack(arrays))
-        os.replace(tmp, path)
-    except OSError as exc:
-        _warn_once(folder, exc)
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-
-
 def _warn_once(folder: Path, exc: OSError) -> None:
     if str(folder) in _warned:
         return
@@ -166,8 +101,8 @@ def load_or_compute(kind: str, key: str, names: tuple[str, ...],
     if not enabled():
         return compute()
     path = cache_dir() / f"{kind}-{key[:32]}.npz"
-    arrays = _read(path, key, names)
+    arrays = read_entry(path, key, names)
     if arrays is None:
         arrays = compute()
-        _write(path, key, arrays)
+        write_entry(path, key, arrays, _warn_once)
     return arrays

@@ -38,12 +38,12 @@ from numba import njit
 
 from limenv import validation as v
 from limenv.vehicle.creep import CreepCoefficients, creep_coefficients, creep_forces, flange_force
+from limenv.vehicle.geometry_cache import cached_contact_geometry
 from limenv.vehicle.wheel_profile import (
     ContactGeometry,
     RailProfile,
     WheelProfile,
     contact_functions,
-    contact_geometry,
 )
 
 
@@ -97,8 +97,8 @@ class CreepContact:
 @lru_cache(maxsize=16)
 def _geometry(contact: CreepContact, wheel_radius: float) -> ContactGeometry:
     n = contact.table_points + (1 - contact.table_points % 2)
-    return contact_geometry(contact.profile, contact.rail, wheel_radius, contact.half_spacing,
-                            contact.table_half_width, n)
+    return cached_contact_geometry(contact.profile, contact.rail, wheel_radius,
+                                   contact.half_spacing, contact.table_half_width, n)
 
 
 @dataclass(frozen=True)
