@@ -181,11 +181,15 @@ class EnvConfig:
         the keyword's name; the scenario starts from the preset ``preset``, whose fields
         the given ones replace); an unknown keyword is a ``ValueError`` that names it and lists
         the accepted ones (``others``: the environment's own arguments, such as
-        ``render_mode``)."""
+        ``render_mode``). ``task`` names a task of ``limenv.env.tasks`` whose keywords
+        the given ones replace."""
+        from limenv.env.tasks import apply_task
+
+        kwargs = apply_task(kwargs)
         unknown = [k for k in kwargs if k not in KEYWORDS]
         if unknown:
             raise ValueError(f"unknown keyword argument {', '.join(map(repr, unknown))}; "
-                             f"accepted: {', '.join((*others, *KEYWORDS))}")
+                             f"accepted: {', '.join((*others, 'task', *KEYWORDS))}")
         own = {k: kwargs[k] for k in _OWN_FIELDS if k in kwargs}
         base = PRESETS[check_preset("preset", own.setdefault("preset", DEFAULT_PRESET))]
         passage = {name: FIELD_CHECKS[name](key, kwargs[key])
