@@ -130,3 +130,123 @@ def plot_performance_profiles(profiles: dict[str, np.ndarray], taus, path,
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
+
+
+# -- paired statistics over passages (the benchmark's tasks) ------------------------------
+
+PAIRED_REPS = 50_000  # resamples of a paired interval (rliable's default for its intervals)
+RESAMPLE_CHUNK = 2_000  # resamples drawn and evaluated at a time (memory)
+
+
+def normalized_scores(scores, passive, reference) -> np.ndarray:
+    """Per passage ``(score - passive) / (reference - passive)``: 0 is passive's return on
+    that passage, 1 the reference controller's. ``scores`` (n_runs, n_passages) or
+    (n_passages,), ``passive`` and ``reference`` (n_passages,) (one run each). The
+    normalisation is undefined where the reference does not beat passive: a
+    ``ValueError`` names the first such passage."""
+    s = _scores(scores).T if np.ndim(scores) == 1 else _scores(scores)
+    p = _scores(passive)[:, 0]
+    r = _scores(reference)[:, 0]
+    if not (p.shape == r.shape == (s.shape[1],)):
+        raise ValueError(f"passive and reference must have one return per passage "
+                         f"({s.shape[1]}), got shapes {p.shape} and {r.shape}")
+    gap = r - p
+    bad = np.flatnonzero(gap <= 0.0)
+    if bad.size:
+        raise ValueError(f"reference must beat passive on every passage to normalise by it; "
+                         f"passage {bad[0]}: reference {r[bad[0]]!r}, passive {p[bad[0]]!r} "
+                         f"({bad.size} such passages)")
+    return (s - p) / gap
+
+
+def improvement_fraction(x, y) -> np.ndarray:
+    """Per task (column) ``P(X > Y)`` estimated over every pair of a run of X and a run
+    of Y: the Mann-Whitney U statistic over ``n_x n_y``, a tie counting 1/2 (rliable's
+    ``probability_of_improvement`` before its mean over the tasks). ``x`` (n_x, M),
+    ``y`` (n_y, M)."""
+    x, y = _scores(x), _scores(y)
+    if x.shape[1] != y.shape[1]:
+        raise ValueError(f"x and y must have the same passages (columns), got {x.shape[1]} "
+                         f"and {y.shape[1]}")
+    diff = x[:, None, :] - y[None, :, :]
+    return np.mean((diff > 0) + 0.5 * (diff == 0), axis=(0, 1))
+
+
+def probability_of_improvement(x, y) -> float:
+    """rliable's probability of improvement of X over Y: the mean over the tasks
+    (here passages, which pair the runs) of ``improvement_fraction``."""
+    return float(np.mean(improvement_fraction(x, y)))
+
+
+def passage_resamples(n: int, reps: int, seed: int = 0):
+    """Chunks of (k, n) passage indices, ``reps`` resamples in all, each drawing the ``n``
+    passages with replacement."""
+    rng = np.random.default_rng(seed)
+    done = 0
+    while done < reps:
+        k = min(RESAMPLE_CHUNK, reps - done)
+        yield rng.integers(0, n, size=(k, n))
+        done += k
+
+
+def batch_iqm(s: np.ndarray) -> np.ndarray:
+    """IQM of each resample of (k, n_runs, n): runs x passages pooled."""
+    return trim_mean(s.reshape(s.shape[0], -1), proportiontocut=0.25, axis=1)
+
+
+def batch_mean(s: np.ndarray) -> np.ndarray:
+    return s.reshape(s.shape[0], -1).mean(axis=1)
+
+
+def paired_interval(statistic: Callable[..., np.ndarray], arrays, reps: int = PAIRED_REPS,
+                    confidence: float = CONFIDENCE, seed: int = 0) -> dict[str, float]:
+    """``{"value", "ci_low", "ci_high"}`` of ``statistic`` over the passages (columns) of
+    ``arrays`` ((n_runs_i, n) each, the same n passages) and its percentile interval over
+    ``reps`` bootstrap resamples that redraw the passages with replacement, the same
+    passages for every array (paired). ``statistic(*batches)`` takes (k, n_runs_i, n)
+    arrays and returns k values."""
+    mats = [_scores(a) for a in arrays]
+    n = mats[0].shape[1]
+    if any(m.shape[1] != n for m in mats):
+        raise ValueError(f"every array must hold the same passages (columns), got "
+                         f"{[m.shape[1] for m in mats]}")
+    if not 0.0 < confidence < 1.0:
+        raise ValueError(f"confidence must be in (0, 1), got {confidence!r}")
+    if not (isinstance(reps, int) and reps >= 1):
+        raise ValueError(f"reps must be an integer >= 1, got {reps!r}")
+    value = float(statistic(*(m[None] for m in mats))[0])
+    values = np.concatenate([statistic(*(m[:, idx].transpose(1, 0, 2) for m in mats))
+                             for idx in passage_resamples(n, reps, seed)])
+    alpha = 0.5 * (1.0 - confidence)
+    lo, hi = np.quantile(values, [alpha, 1.0 - alpha])
+    return {"value": value, "ci_low": float(lo), "ci_high": float(hi)}
+
+
+def paired_comparison(x, y, reps: int = PAIRED_REPS, confidence: float = CONFIDENCE,
+                      seed: int = 0) -> dict[str, dict[str, float]]:
+    """X against the baseline Y on the same passages ((n_x, n), (n_y, n); normalised
+    scores): ``mean_difference`` (the mean over the passages of X's mean minus Y's mean on
+    each), ``iqm_difference`` (IQM of X minus IQM of Y) and
+    ``probability_of_improvement``, each with its paired passage-bootstrap interval (the
+    same resamples for all three)."""
+    p = improvement_fraction(x, y)[None, :]
+    return {
+        "mean_difference": paired_interval(lambda a, b: batch_mean(a) - batch_mean(b),
+                                           (x, y), reps, confidence, seed),
+        "iqm_difference": paired_interval(lambda a, b: batch_iqm(a) - batch_iqm(b),
+                                          (x, y), reps, confidence, seed),
+        "probability_of_improvement": paired_interval(batch_mean, (p,), reps, confidence,
+                                                      seed),
+    }
+
+
+SPEED_BANDS = {"40-55": (40.0, 55.0), "60-75": (60.0, 75.0), "80-100": (80.0, 100.0)}
+# [km/h], closed intervals
+
+
+def speed_band(speed_kmh: float) -> str | None:
+    """The name of the band of ``SPEED_BANDS`` holding the speed (None: in none)."""
+    for name, (lo, hi) in SPEED_BANDS.items():
+        if lo <= speed_kmh <= hi:
+            return name
+    return None
