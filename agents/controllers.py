@@ -35,6 +35,17 @@ GAP_KP = 0.0  # gap controller: current-factor change per metre of gap deviation
 # than the gap it holds)
 GAP_KD = 2.0  # gap controller: current-factor change per m/s of gap rate [s/m]
 GAP_RATE_CORNER_HZ = 15.0  # low-pass corner of the gap-rate estimate [Hz]
+# Gains chosen per task (limenv.env.tasks) by ``python -m agents.tune --task NAME`` under
+# the benchmark's admissibility rule (agents/README.md "Tasks"): task -> controller ->
+# keyword arguments of its ``for_env``; a controller not listed keeps its defaults.
+TASK_GAINS = {
+    "service": {"skyhook": {"c_vertical": 30.0e3, "c_lateral": 20.0e3}},
+}
+
+
+def task_gains(task: str | None, name: str) -> dict:
+    """The gains of controller ``name`` on the task ``task`` (None: the defaults)."""
+    return dict(TASK_GAINS.get(task, {}).get(name, {})) if task is not None else {}
 
 
 def _env_parts(env):

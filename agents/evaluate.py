@@ -71,12 +71,14 @@ METRICS = (
 
 
 def build_controller(spec: tuple, env):
-    """A controller for ``env`` from its picklable spec: ("classical", name) or
-    ("model", run_dir, which)."""
-    from agents.controllers import controller_class
+    """A controller for ``env`` from its picklable spec: ("classical", name), ("classical",
+    name, task) (the task's gains, ``agents.controllers.TASK_GAINS``) or ("model",
+    run_dir, which)."""
+    from agents.controllers import controller_class, task_gains
 
     if spec[0] == "classical":
-        return controller_class(spec[1]).for_env(env)
+        task = spec[2] if len(spec) > 2 else None
+        return controller_class(spec[1]).for_env(env, **task_gains(task, spec[1]))
     from agents.policy import TrainedPolicy
 
     return TrainedPolicy.load(spec[1], spec[2])
@@ -364,9 +366,43 @@ def merge_passages(rows: list[dict], earlier: dict[Path, list[dict]]) -> list[di
     return merged
 
 
-def scenario(models: list[str], env_kwargs: dict | None) -> dict:
+def passages_of(args) -> None:
+    """Fill in the held-out seeds, speeds and loads left unset: the task's, else the
+    defaults (``EVAL_SEEDS``, ``EVAL_SPEEDS``, ``EVAL_LOADS``)."""
+    if args.task is not None:
+        from limenv.env.tasks import get_task
+
+        try:
+            t = get_task(args.task)
+        except ValueError as exc:
+            raise SystemExit(f"--task: {exc}") from None
+        own = {"seeds": t.eval_seeds, "speeds": t.eval_speeds, "loads": t.eval_loads}
+    else:
+        own = {"seeds": EVAL_SEEDS, "speeds": EVAL_SPEEDS, "loads": EVAL_LOADS}
+    for key, value in own.items():
+        if getattr(args, key) is None:
+            setattr(args, key, list(value))
+
+
+def add_task_statistics(summary: dict, rows: list[dict], task: str) -> None:
+    """The task statistics (``agents.task_stats.task_summary``) under ``summary["task"]``,
+    and each controller's ``normalized_score`` and ``probability_of_improvement`` (against
+    each baseline) beside its other statistics."""
+    from agents.controllers import CONTROLLERS, MODEL_BASED
+    from agents.task_stats import task_summary
+
+    stats = task_summary(rows, (*CONTROLLERS, *MODEL_BASED), controller_group)
+    summary["task"] = {"name": task, **stats}
+    for name, entry in stats["controllers"].items():
+        summary["controllers"][name]["normalized_score"] = entry["normalized_score"]
+        summary["controllers"][name]["probability_of_improvement"] = \
+            entry["probability_of_improvement"]
+
+
+def scenario(models: list[str], env_kwargs: dict | None, task: str | None = None) -> dict:
     """The evaluation scenario: the models' common training scenario, else the given
-    keyword arguments (speed and load are set per passage)."""
+    keyword arguments (speed and load are set per passage); ``task``: that task's under
+    the given keyword arguments (the models' own task aside)."""
     from agents.policy import read_config
 
     kwargs = None
@@ -379,6 +415,8 @@ def scenario(models: list[str], env_kwargs: dict | None) -> dict:
         kwargs = own
     if kwargs is None:
         kwargs = {}
+    if task is not None:
+        kwargs = {"task": task, "control": kwargs.get("control", "suspension")}
     if env_kwargs:
         kwargs = {**kwargs, **env_kwargs}
     return {k: tuple(v) if isinstance(v, list) else v for k, v in kwargs.items()
@@ -386,11 +424,11 @@ def scenario(models: list[str], env_kwargs: dict | None) -> dict:
 
 
 def controller_specs(env_kwargs: dict, models: list[str], which: str,
-                     names: list[str] | None) -> dict[str, tuple]:
+                     names: list[str] | None, task: str | None = None) -> dict[str, tuple]:
     from agents.controllers import applicable
     from limenv.env import EnvConfig
 
-    specs = {name: ("classical", name)
+    specs = {name: ("classical", name) if task is None else ("classical", name, task)
              for name in applicable(EnvConfig.from_kwargs(env_kwargs))}
     if names is not None:
         specs = {k: v for k, v in specs.items() if k in names or k == "passive"}
@@ -410,9 +448,17 @@ def main(argv=None) -> int:
                    help="classical controllers to include (default all that apply)")
     p.add_argument("--env-kwargs", type=json.loads, default=None,
                    help="JSON keyword arguments of LimBridge-v0 (update the models' scenario)")
-    p.add_argument("--seeds", type=int, nargs="+", default=list(EVAL_SEEDS))
-    p.add_argument("--speeds", type=float, nargs="+", default=list(EVAL_SPEEDS))
-    p.add_argument("--loads", nargs="+", default=list(EVAL_LOADS))
+    p.add_argument("--task", default=None,
+                   help="a task of limenv.env.tasks: its scenario (under --env-kwargs), "
+                        "held-out passages (the defaults of --seeds, --speeds, --loads) and "
+                        "tuned gains; --json then adds the task statistics (agents.task_stats)")
+    p.add_argument("--seeds", type=int, nargs="+", default=None,
+                   help=f"held-out seeds (default {' '.join(map(str, EVAL_SEEDS))}, or the "
+                        "task's)")
+    p.add_argument("--speeds", type=float, nargs="+", default=None,
+                   help="speeds [km/h] (default 50 60 70 80 90, or the task's)")
+    p.add_argument("--loads", nargs="+", default=None,
+                   help="load cases (default AW2 AW0, or the task's)")
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--out", type=Path, default=Path("logs") / "evaluation")
     p.add_argument("--no-progress", action="store_true")
@@ -426,8 +472,9 @@ def main(argv=None) -> int:
                    help="print the per-controller summary as JSON (IQM, 95%% intervals) "
                         "instead of the table")
     args = p.parse_args(argv)
-    env_kwargs = scenario(args.model, args.env_kwargs)
-    specs = controller_specs(env_kwargs, args.model, args.which, args.controllers)
+    passages_of(args)
+    env_kwargs = scenario(args.model, args.env_kwargs, args.task)
+    specs = controller_specs(env_kwargs, args.model, args.which, args.controllers, args.task)
     rows = run_passages(specs, env_kwargs, args.seeds, args.speeds, args.loads, args.workers,
                         progress=not args.no_progress)
     rows = merge_passages(rows, {path: read_passages(path) for path in args.passages})
@@ -442,6 +489,8 @@ def main(argv=None) -> int:
                                 for k, v in env_kwargs.items()},
                    "seeds": args.seeds, "speeds": args.speeds, "loads": args.loads,
                    **json_summary(rows)}
+        if args.task is not None:
+            add_task_statistics(summary, rows, args.task)
         text = json.dumps(summary, indent=1)
         (args.out / "evaluation_summary.json").write_text(text + "\n")
         print(text)

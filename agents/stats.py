@@ -138,12 +138,16 @@ PAIRED_REPS = 50_000  # resamples of a paired interval (rliable's default for it
 RESAMPLE_CHUNK = 2_000  # resamples drawn and evaluated at a time (memory)
 
 
-def normalized_scores(scores, passive, reference) -> np.ndarray:
-    """Per passage ``(score - passive) / (reference - passive)``: 0 is passive's return on
-    that passage, 1 the reference controller's. ``scores`` (n_runs, n_passages) or
+def normalized_scores(scores, passive, reference, cases=None) -> np.ndarray:
+    """Per passage ``(score - passive) / scale``: 0 is passive's return on that passage;
+    ``scale`` is the reference's improvement over passive, ``reference - passive``, on
+    the passage itself (``cases`` None: the reference scores 1 on every passage) or
+    averaged over the passages of its case (``cases``: a label per passage, e.g. its
+    speed: the reference's scores average 1 over every case, and a passage where it
+    happens to tie passive does not blow the scale up). ``scores`` (n_runs, n_passages) or
     (n_passages,), ``passive`` and ``reference`` (n_passages,) (one run each). The
     normalisation is undefined where the reference does not beat passive: a
-    ``ValueError`` names the first such passage."""
+    ``ValueError`` names the first such passage or case."""
     s = _scores(scores).T if np.ndim(scores) == 1 else _scores(scores)
     p = _scores(passive)[:, 0]
     r = _scores(reference)[:, 0]
@@ -151,12 +155,26 @@ def normalized_scores(scores, passive, reference) -> np.ndarray:
         raise ValueError(f"passive and reference must have one return per passage "
                          f"({s.shape[1]}), got shapes {p.shape} and {r.shape}")
     gap = r - p
-    bad = np.flatnonzero(gap <= 0.0)
-    if bad.size:
-        raise ValueError(f"reference must beat passive on every passage to normalise by it; "
-                         f"passage {bad[0]}: reference {r[bad[0]]!r}, passive {p[bad[0]]!r} "
-                         f"({bad.size} such passages)")
-    return (s - p) / gap
+    if cases is None:
+        bad = np.flatnonzero(gap <= 0.0)
+        if bad.size:
+            raise ValueError(f"reference must beat passive on every passage to normalise "
+                             f"by it; passage {bad[0]}: reference {r[bad[0]]!r}, passive "
+                             f"{p[bad[0]]!r} ({bad.size} such passages)")
+        return (s - p) / gap
+    labels = list(cases)
+    if len(labels) != s.shape[1]:
+        raise ValueError(f"cases must give one label per passage ({s.shape[1]}), got "
+                         f"{len(labels)}")
+    scale = np.empty_like(gap)
+    for case in dict.fromkeys(labels):
+        sel = np.array([c == case for c in labels])
+        scale[sel] = gap[sel].mean()
+        if not scale[sel][0] > 0.0:
+            raise ValueError(f"reference must beat passive on average over every case to "
+                             f"normalise by it; case {case!r}: mean improvement "
+                             f"{scale[sel][0]!r} over {int(sel.sum())} passages")
+    return (s - p) / scale
 
 
 def improvement_fraction(x, y) -> np.ndarray:
@@ -198,13 +216,14 @@ def batch_mean(s: np.ndarray) -> np.ndarray:
     return s.reshape(s.shape[0], -1).mean(axis=1)
 
 
-def paired_interval(statistic: Callable[..., np.ndarray], arrays, reps: int = PAIRED_REPS,
-                    confidence: float = CONFIDENCE, seed: int = 0) -> dict[str, float]:
-    """``{"value", "ci_low", "ci_high"}`` of ``statistic`` over the passages (columns) of
-    ``arrays`` ((n_runs_i, n) each, the same n passages) and its percentile interval over
-    ``reps`` bootstrap resamples that redraw the passages with replacement, the same
-    passages for every array (paired). ``statistic(*batches)`` takes (k, n_runs_i, n)
-    arrays and returns k values."""
+def paired_intervals(statistics: dict[str, Callable[..., np.ndarray]], arrays,
+                     reps: int = PAIRED_REPS, confidence: float = CONFIDENCE,
+                     seed: int = 0) -> dict[str, dict[str, float]]:
+    """Per named statistic ``{"value", "ci_low", "ci_high"}``: its value over the passages
+    (columns) of ``arrays`` ((n_runs_i, n) each, the same n passages) and its percentile
+    interval over ``reps`` bootstrap resamples that redraw the passages with replacement,
+    the same passages for every array (paired) and every statistic. ``statistic(*batches)``
+    takes (k, n_runs_i, n) arrays and returns k values."""
     mats = [_scores(a) for a in arrays]
     n = mats[0].shape[1]
     if any(m.shape[1] != n for m in mats):
@@ -214,12 +233,28 @@ def paired_interval(statistic: Callable[..., np.ndarray], arrays, reps: int = PA
         raise ValueError(f"confidence must be in (0, 1), got {confidence!r}")
     if not (isinstance(reps, int) and reps >= 1):
         raise ValueError(f"reps must be an integer >= 1, got {reps!r}")
-    value = float(statistic(*(m[None] for m in mats))[0])
-    values = np.concatenate([statistic(*(m[:, idx].transpose(1, 0, 2) for m in mats))
-                             for idx in passage_resamples(n, reps, seed)])
+    values: dict[str, list] = {name: [] for name in statistics}
+    for idx in passage_resamples(n, reps, seed):
+        batch = [m[:, idx].transpose(1, 0, 2) for m in mats]
+        for name, stat in statistics.items():
+            values[name].append(stat(*batch))
     alpha = 0.5 * (1.0 - confidence)
-    lo, hi = np.quantile(values, [alpha, 1.0 - alpha])
-    return {"value": value, "ci_low": float(lo), "ci_high": float(hi)}
+    out = {}
+    for name, stat in statistics.items():
+        lo, hi = np.quantile(np.concatenate(values[name]), [alpha, 1.0 - alpha])
+        out[name] = {"value": float(stat(*(m[None] for m in mats))[0]),
+                     "ci_low": float(lo), "ci_high": float(hi)}
+    return out
+
+
+def paired_interval(statistic: Callable[..., np.ndarray], arrays, reps: int = PAIRED_REPS,
+                    confidence: float = CONFIDENCE, seed: int = 0) -> dict[str, float]:
+    """``paired_intervals`` of one statistic."""
+    return paired_intervals({"s": statistic}, arrays, reps, confidence, seed)["s"]
+
+
+def _poi_batch(a, b, p):
+    return batch_mean(p)
 
 
 def paired_comparison(x, y, reps: int = PAIRED_REPS, confidence: float = CONFIDENCE,
@@ -230,14 +265,10 @@ def paired_comparison(x, y, reps: int = PAIRED_REPS, confidence: float = CONFIDE
     ``probability_of_improvement``, each with its paired passage-bootstrap interval (the
     same resamples for all three)."""
     p = improvement_fraction(x, y)[None, :]
-    return {
-        "mean_difference": paired_interval(lambda a, b: batch_mean(a) - batch_mean(b),
-                                           (x, y), reps, confidence, seed),
-        "iqm_difference": paired_interval(lambda a, b: batch_iqm(a) - batch_iqm(b),
-                                          (x, y), reps, confidence, seed),
-        "probability_of_improvement": paired_interval(batch_mean, (p,), reps, confidence,
-                                                      seed),
-    }
+    return paired_intervals(
+        {"mean_difference": lambda a, b, _: batch_mean(a) - batch_mean(b),
+         "iqm_difference": lambda a, b, _: batch_iqm(a) - batch_iqm(b),
+         "probability_of_improvement": _poi_batch}, (x, y, p), reps, confidence, seed)
 
 
 SPEED_BANDS = {"40-55": (40.0, 55.0), "60-75": (60.0, 75.0), "80-100": (80.0, 100.0)}

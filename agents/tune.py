@@ -22,6 +22,15 @@ scores at least the return with that gain off and fails no passage (``margin_ret
 and ``margin_ok`` in the table; ``--gain-margin 1`` turns the check off). The LQG's noise
 levels are not gains and are not checked. Writes ``<controller>_search.csv`` in
 ``--out``; rerun it after a physics change.
+
+``--task NAME`` (``limenv.env.tasks``) searches on the task's own tuning passages with its
+grids (``TASK_GRIDS``) under the benchmark's one admissibility rule (``ADMISSIBILITY``),
+which applies to every controller alike, classical or learned, in place of the gain
+margin: a setting is admissible only if it fails none of the service task's tuning
+passages (data-sheet sensor noise, sensor delay, rate limits, the vehicle drawn per
+episode) and scores at least passive's return on each of them (``admissible`` and
+``service_below_passive`` in the table); among the admissible settings the highest mean
+return on the task's tuning passages wins.
 """
 
 from __future__ import annotations
@@ -54,6 +63,19 @@ SEARCHES = {
     "lqg": ("suspension", {"accelerometer": 0.01},
             (("track_intensity", TRACK_INTENSITY), ("accelerometer", ACCELEROMETER))),
 }
+# per task: the grids that replace the defaults (the service task's delay and rate limits
+# put the stability limits far lower, so its grids are finer at low gains)
+TASK_GRIDS = {
+    "service": {"c_vertical": (0.0, 15e3, 30e3, 45e3, 60e3, 80e3, 100e3, 120e3, 150e3,
+                               180e3, 240e3),
+                "c_lateral": (0.0, 20e3, 40e3, 60e3, 80e3, 120e3, 160e3, 240e3, 320e3,
+                              480e3),
+                "kd": (0.0, 0.25, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0)},
+}
+# the task searches start every gain off but the first searched one (the first round's gap
+# PD search started at its rate gain 2 s/m, which no service passage admits)
+TASK_START = {"gap_pd": {"kd": 0.0}}
+ADMISSIBILITY = "service"  # the task whose tuning passages every controller must pass
 GAIN_MARGIN = 1.25  # admissible gains stay sound at this multiple (gain margin, ~2 dB)
 MARGIN_CHECKED = ("c_vertical", "c_lateral", "kp", "kd")  # the feedback gains
 REPORTED = ("return", "carbody_vertical_rms_cms2", "carbody_lateral_rms_cms2",
@@ -78,10 +100,17 @@ def _score(task) -> dict:
             "failed": float(row["terminated"]), **{k: row[k] for k in REPORTED}}
 
 
-def _evaluate(pool, env_kwargs, name, settings, seeds, speeds, loads) -> list[dict]:
+def _passages(pool, env_kwargs, name, settings, seeds, speeds, loads) -> list[dict]:
     tasks = [(env_kwargs, name, g, s, v, lo) for g in settings for s in seeds
              for v in speeds for lo in loads]
-    per = list(pool.map(_score, tasks))
+    return list(pool.map(_score, tasks))
+
+
+def _evaluate(pool, env_kwargs, name, settings, seeds, speeds, loads,
+              per: list | None = None) -> list[dict]:
+    """Per setting the means over its passages (``per``: their rows, filled in here)."""
+    per = [] if per is None else per
+    per += _passages(pool, env_kwargs, name, settings, seeds, speeds, loads)
     out = []
     for g in settings:
         sel = [r for r in per if all(r[k] == x for k, x in g.items())]
@@ -90,11 +119,51 @@ def _evaluate(pool, env_kwargs, name, settings, seeds, speeds, loads) -> list[di
     return out
 
 
+class Admissibility:
+    """The benchmark's admissibility rule on the tuning passages of a task (``ADMISSIBILITY``):
+    a setting is admissible when it fails none of them and scores at least passive's
+    return on every one. ``check(pool, name, settings)`` -> per setting the number of
+    passages it failed or scored below passive on (0: admissible)."""
+
+    def __init__(self, pool, task: str, control: str):
+        from limenv.env.tasks import get_task
+
+        t = get_task(task)
+        self.env_kwargs = {"task": task, "control": control}
+        self.passages = (t.tune_seeds, t.tune_speeds, t.tune_loads)
+        rows = _passages(pool, self.env_kwargs, "passive", [{}], *self.passages)
+        self.passive = {self.key(r): r["return"] for r in rows}
+
+    @staticmethod
+    def key(row: dict) -> tuple:
+        return row["seed"], row["speed_kmh"], row["load"]
+
+    def same(self, env_kwargs: dict, seeds, speeds, loads) -> bool:
+        """Whether the passages of a search are this rule's own."""
+        return (env_kwargs == self.env_kwargs
+                and (tuple(seeds), tuple(speeds), tuple(loads)) == self.passages)
+
+    def check(self, pool, name: str, settings: list[dict], per=None) -> list[int]:
+        """Passages each setting failed or scored below passive on; ``per``: the rows of
+        these passages where they ran already."""
+        if per is None:
+            per = _passages(pool, self.env_kwargs, name, settings, *self.passages)
+        return [int(sum(r["failed"] or r["return"] < self.passive[self.key(r)]
+                        for r in per if all(r[k] == x for k, x in g.items())))
+                for g in settings]
+
+
 def _best(scores: list[dict]) -> dict:
     """Highest mean return among the settings with no failed passage and, where the
-    gain margin was checked, sound at the margin (``margin_ok``)."""
-    return max((r for r in scores if not r["failed"] and r.get("margin_ok", 1)),
-               key=lambda r: r["return"])
+    gain margin was checked, sound at the margin (``margin_ok``), and admissible where
+    the admissibility rule was checked (``admissible``); a ``ValueError`` when none is."""
+    ok = [r for r in scores if not r["failed"] and r.get("margin_ok", 1)
+          and r.get("admissible", 1)]
+    if not ok:
+        raise ValueError("no setting of the search is admissible (each failed a passage, "
+                         "was unsound at the gain margin or below passive on an "
+                         "admissibility passage); start the search with the gains off")
+    return max(ok, key=lambda r: r["return"])
 
 
 def mark_margin(rows: list[dict], probes: list, off: dict) -> None:
@@ -113,17 +182,42 @@ def mark_margin(rows: list[dict], probes: list, off: dict) -> None:
         row["margin_ok"] = min(row.get("margin_ok", 1), ok)  # sound on every gain checked
 
 
+def task_search(task: str, controller: str = "skyhook", env_kwargs: dict | None = None,
+                workers: int = 2) -> tuple[list[dict], dict]:
+    """The search of ``controller`` on the task ``task``: its tuning passages and grids,
+    no gain margin, the admissibility rule (``ADMISSIBILITY``) instead."""
+    from limenv.env.tasks import get_task
+
+    t = get_task(task)
+    control, start, stages = SEARCHES[controller]
+    grids = TASK_GRIDS.get(task, {})
+    stages = tuple((gain, grids.get(gain, grid)) for gain, grid in stages)
+    return search({"task": task, **(env_kwargs or {})}, controller, t.tune_seeds,
+                  t.tune_speeds, t.tune_loads, workers, gain_margin=1.0,
+                  admissibility=ADMISSIBILITY, stages=stages,
+                  start=TASK_START.get(controller))
+
+
 def search(env_kwargs: dict, controller: str = "skyhook", seeds=TUNE_SEEDS,
            speeds=(60.0, 80.0), loads=("AW2", "AW0"), workers: int = 2,
-           gain_margin: float = GAIN_MARGIN) -> tuple[list[dict], dict]:
-    """Score table of the coordinate search and the chosen settings."""
+           gain_margin: float = GAIN_MARGIN, admissibility: str | None = None,
+           stages: tuple | None = None, start: dict | None = None
+           ) -> tuple[list[dict], dict]:
+    """Score table of the coordinate search and the chosen settings; ``admissibility``
+    (a task name): every setting also checked by the admissibility rule on that task's
+    tuning passages (``Admissibility``); ``stages``, ``start``: the searched (gain, grid)
+    pairs and the starting settings in place of ``SEARCHES``'s."""
     if not (isinstance(gain_margin, int | float) and gain_margin >= 1.0):
         raise ValueError(f"gain_margin must be a number >= 1, got {gain_margin!r}")
-    control, start, stages = SEARCHES[controller]
+    control, own_start, own = SEARCHES[controller]
+    stages = own if stages is None else stages
+    start = own_start if start is None else start
     env_kwargs = {**env_kwargs, "control": env_kwargs.get("control", control)}
     best = dict(start)
     table: list[dict] = []
     with ProcessPoolExecutor(max_workers=workers) as pool:
+        rule = (None if admissibility is None
+                else Admissibility(pool, admissibility, env_kwargs["control"]))
         for gain, grid in stages:
             checked = gain in MARGIN_CHECKED and gain_margin > 1.0
             if checked and grid[0] != 0.0:
@@ -137,9 +231,16 @@ def search(env_kwargs: dict, controller: str = "skyhook", seeds=TUNE_SEEDS,
             checked_settings = settings + [dict(best)] * len(carried)
             probes = [{**g, gain: g[gain] * gain_margin} for g in checked_settings
                       if checked and g[gain] != 0.0]
+            per: list[dict] = []
             scored = _evaluate(pool, env_kwargs, controller, settings + probes, seeds,
-                               speeds, loads)
+                               speeds, loads, per)
             rows, probed = scored[:len(settings)], iter(scored[len(settings):])
+            if rule is not None:
+                own = per if rule.same(env_kwargs, seeds, speeds, loads) else None
+                for row, bad in zip(rows, rule.check(pool, controller, settings, own),
+                                    strict=True):
+                    row["service_below_passive"] = bad
+                    row["admissible"] = int(bad == 0)
             table += rows
             if checked:
                 off = next(r for r in table if all(r[k] == v for k, v in best.items()
@@ -157,21 +258,32 @@ def search(env_kwargs: dict, controller: str = "skyhook", seeds=TUNE_SEEDS,
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m agents.tune", description=__doc__.splitlines()[0])
     p.add_argument("--controller", choices=tuple(SEARCHES), default="skyhook")
-    p.add_argument("--env-kwargs", type=json.loads, default={"n_cars": 1, "n_modes": 8},
-                   help="JSON keyword arguments of LimBridge-v0 (default the training scenario)")
+    p.add_argument("--env-kwargs", type=json.loads, default=None,
+                   help="JSON keyword arguments of LimBridge-v0 (default the training "
+                        "scenario, with --task the task's)")
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--gain-margin", type=float, default=GAIN_MARGIN,
                    help="feedback gains must stay sound at this multiple (1: no check)")
     p.add_argument("--out", type=Path, default=Path("logs") / "tune")
+    p.add_argument("--task", default=None,
+                   help="search on this task's tuning passages and grids under the "
+                        "admissibility rule (limenv.env.tasks; --env-kwargs then only "
+                        "overrides the task, --gain-margin is not used)")
     args = p.parse_args(argv)
-    table, best = search(args.env_kwargs, args.controller, workers=args.workers,
-                         gain_margin=args.gain_margin)
+    if args.task is not None:
+        table, best = task_search(args.task, args.controller, args.env_kwargs,
+                                  workers=args.workers)
+    else:
+        table, best = search({"n_cars": 1, "n_modes": 8} if args.env_kwargs is None
+                             else args.env_kwargs, args.controller, workers=args.workers,
+                             gain_margin=args.gain_margin)
     args.out.mkdir(parents=True, exist_ok=True)
     with open(args.out / f"{args.controller}_search.csv", "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=list(table[0]))
         writer.writeheader()
         writer.writerows(table)
-    flags = ("failed", "margin_ok")
+    flags = tuple(k for k in ("failed", "margin_ok", "service_below_passive", "admissible")
+                  if k in table[0])
     values = [k for k in table[0] if k not in flags]
     width = {k: max(10, len(k)) + 2 for k in table[0]}
     print("".join(f"{k:>{width[k]}s}" for k in (*values, *flags)))

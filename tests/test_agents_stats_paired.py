@@ -125,3 +125,17 @@ def test_speed_bands():
                            "80-100": (80.0, 100.0)}
     assert [speed_band(v) for v in (40, 55, 57.5, 60, 75, 80, 100, 101)] == [
         "40-55", "40-55", None, "60-75", "60-75", "80-100", "80-100", None]
+
+
+def test_normalised_score_by_case_scales_with_the_case_mean_improvement():
+    passive = np.array([-3.0, -3.0, -6.0, -6.0])
+    ref = np.array([-1.0, -3.0, -2.0, -4.0])  # ties passive on passage 1
+    cases = [50.0, 50.0, 90.0, 90.0]  # mean improvement 1 and 3
+    got = normalized_scores(ref, passive, ref, cases)
+    assert np.allclose(got, [[2.0, 0.0, 4 / 3, 2 / 3]])
+    assert got[0, :2].mean() == pytest.approx(1.0) == got[0, 2:].mean()
+    assert np.allclose(normalized_scores(passive, passive, ref, cases), 0.0)
+    with pytest.raises(ValueError, match="case 90.0: mean improvement"):
+        normalized_scores(ref, passive, np.array([-1.0, -3.0, -7.0, -6.0]), cases)
+    with pytest.raises(ValueError, match="one label per passage"):
+        normalized_scores(ref, passive, ref, cases[:3])
