@@ -3,6 +3,7 @@
     python -m agents.train --algo ppo --control suspension
     python -m agents.train --algo sac --control suspension --total-timesteps 200000
     python -m agents.train --algo ppo --control suspension --residual skyhook
+    python -m agents.train --algo ppo --control suspension --task service
     python -m agents.train --resume logs/ppo_suspension_s0_20250101-120000
 
 Hyperparameters come from ``agents/hyperparams/<algo>.yml`` under ``LimBridge-v0`` and the
@@ -43,7 +44,7 @@ from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.utils import set_random_seed
 from stable_baselines3.common.vec_env import VecFrameStack, VecMonitor, VecNormalize
 
-from agents.controllers import Passive, Skyhook, _env_parts
+from agents.controllers import Passive, Skyhook, _env_parts, task_gains
 from agents.policy import ALGOS, ResidualAction, VelocityObservation, read_config
 from limenv.env import CONTROL_MODES
 from limenv.env.sb3 import LimBridgeSB3VecEnv
@@ -76,6 +77,9 @@ class Args:
     seed: int = _opt(0, "training seed (networks and the irregularity streams)")
     n_envs: int | None = _opt(None, "environments stepped together (default: n_envs of the "
                               "YAML entry)")
+    task: str | None = _opt(None, "a task of limenv.env.tasks ('nominal', 'service'): its "
+                            "scenario replaces the YAML entry's env_kwargs (--env-kwargs "
+                            "still override it), its gains the residual's skyhook's")
     env_kwargs: dict = _opt({}, 'scenario keyword arguments of LimBridge-v0 as a JSON object, '
                             'updating the YAML entry\'s env_kwargs, e.g. \'{"n_cars": 2}\'')
     residual: str | None = _opt(None, "the policy's action is added to this controller's "
@@ -176,6 +180,13 @@ def check_args(args: Args) -> None:
             raise UsageError(f"{_flag(name)} must be an integer >= 1, got {value!r}")
     if not isinstance(args.env_kwargs, dict):
         raise UsageError(f"--env-kwargs must be a JSON object, got {args.env_kwargs!r}")
+    if args.task is not None:
+        from limenv.env.tasks import get_task
+
+        try:
+            get_task(args.task)
+        except ValueError as exc:
+            raise UsageError(f"--task: {exc}") from None
     if args.hyperparams is not None and not Path(args.hyperparams).is_file():
         raise UsageError(f"--hyperparams: no file {args.hyperparams!r}")
     if args.resume is not None:
@@ -199,7 +210,8 @@ def load_hyperparams(args: Args) -> dict:
     except (KeyError, TypeError):
         raise UsageError(f"--hyperparams: {path} has no entry {ENV_ID} / {args.control}"
                          ) from None
-    hp["env_kwargs"] = {**hp.get("env_kwargs", {}), **args.env_kwargs, "control": args.control}
+    own = hp.get("env_kwargs", {}) if args.task is None else {"task": args.task}
+    hp["env_kwargs"] = {**own, **args.env_kwargs, "control": args.control}
     if args.n_envs is not None:
         hp["n_envs"] = args.n_envs
     if args.residual is not None:
@@ -216,11 +228,17 @@ def env_kwargs_of(hp: dict) -> dict:
     return {k: tuple(v) if isinstance(v, list) else v for k, v in hp["env_kwargs"].items()}
 
 
+def skyhook_of(hp: dict, venv) -> Skyhook:
+    """The skyhook of the run's task (``agents.controllers.TASK_GAINS``; the default gains
+    without a task)."""
+    return Skyhook.for_env(venv, **task_gains(hp["env_kwargs"].get("task"), "skyhook"))
+
+
 def make_venv(hp: dict, n_envs: int):
     """The vector env of the scenario with the run's action and observation wrappers."""
     venv = LimBridgeSB3VecEnv(num_envs=n_envs, parallel=False, **env_kwargs_of(hp))
     if hp.get("residual") == "skyhook":
-        venv = ResidualAction(venv, Skyhook.for_env(venv))
+        venv = ResidualAction(venv, skyhook_of(hp, venv))
     if hp.get("velocity_estimate"):
         venv = VelocityObservation(venv)
     n_stack = int(hp.get("frame_stack") or 1)
@@ -410,7 +428,8 @@ def references(hp: dict, args: Args) -> dict[str, float]:
     out = {"passive": float(run_heldout(venv, Passive.for_env(venv), args.eval_seed)[0].mean())}
     cfg, _ = _env_parts(venv)
     if cfg.controls_suspension:
-        out["skyhook"] = float(run_heldout(venv, Skyhook.for_env(venv), args.eval_seed)[0].mean())
+        out["skyhook"] = float(run_heldout(venv, skyhook_of(hp, venv),
+                                           args.eval_seed)[0].mean())
     venv.close()
     return out
 
@@ -426,7 +445,8 @@ def plan_run(args: Args) -> tuple[Path, dict]:
             config["hyperparams"]["n_timesteps"] = args.total_timesteps
         return run, config
     hp = load_hyperparams(args)
-    kind = args.control + ("_residual" if hp.get("residual") else "")
+    kind = args.control + ("_residual" if hp.get("residual") else "") + \
+        (f"_{args.task}" if args.task else "")
     name = args.run_name or f"{args.algo}_{kind}_s{args.seed}_" \
                             f"{time.strftime('%Y%m%d-%H%M%S')}"
     run = Path(args.log_dir) / name
@@ -438,7 +458,7 @@ def plan_run(args: Args) -> tuple[Path, dict]:
     except (ValueError, TypeError) as exc:
         raise UsageError(f"--env-kwargs (over the YAML entry's env_kwargs): {exc}") from None
     cfg, labels = _env_parts(probe)
-    residual = Skyhook.for_env(probe).params if hp.get("residual") == "skyhook" else None
+    residual = skyhook_of(hp, probe).params if hp.get("residual") == "skyhook" else None
     probe.close()
     config = {"env_id": ENV_ID, "algo": args.algo, "control": args.control,
               "seed": args.seed, "hyperparams": hp, "env_kwargs": hp["env_kwargs"],
