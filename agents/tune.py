@@ -24,13 +24,15 @@ levels are not gains and are not checked. Writes ``<controller>_search.csv`` in
 ``--out``; rerun it after a physics change.
 
 ``--task NAME`` (``limenv.env.tasks``) searches on the task's own tuning passages with its
-grids (``TASK_GRIDS``) under the benchmark's one admissibility rule (``ADMISSIBILITY``),
+grids (``TASK_GRIDS``) under the benchmark's one admissibility rule (``Admissibility``),
 which applies to every controller alike, classical or learned, in place of the gain
-margin: a setting is admissible only if it fails none of the service task's tuning
-passages (data-sheet sensor noise, sensor delay, rate limits, the vehicle drawn per
-episode) and scores at least passive's return on each of them (``admissible`` and
-``service_below_passive`` in the table); among the admissible settings the highest mean
-return on the task's tuning passages wins.
+margin: a setting is admissible only if, on the task's tuning passages with the spread
+of service (``limenv.env.tasks.ROBUSTNESS``: the data-sheet sensor noise, the payload and
+the suspension drawn per episode; load AW2, from which the payload is drawn), it fails
+no passage and scores at least passive's return on each (``admissible`` and
+``robust_below_passive`` in the table); among the admissible settings the highest mean
+return on the task's tuning passages wins. The service task holds that spread already:
+its rule's passages are its own.
 """
 
 from __future__ import annotations
@@ -63,19 +65,17 @@ SEARCHES = {
     "lqg": ("suspension", {"accelerometer": 0.01},
             (("track_intensity", TRACK_INTENSITY), ("accelerometer", ACCELEROMETER))),
 }
-# per task: the grids that replace the defaults (the service task's delay and rate limits
-# put the stability limits far lower, so its grids are finer at low gains)
-TASK_GRIDS = {
-    "service": {"c_vertical": (0.0, 15e3, 30e3, 45e3, 60e3, 80e3, 100e3, 120e3, 150e3,
+# per task: the grids that replace the defaults (the service task's sensor delay puts the
+# stability limits far lower, so its grids are finer at low gains)
+SERVICE_GRIDS = {"c_vertical": (0.0, 15e3, 30e3, 45e3, 60e3, 80e3, 100e3, 120e3, 150e3,
                                180e3, 240e3),
                 "c_lateral": (0.0, 20e3, 40e3, 60e3, 80e3, 120e3, 160e3, 240e3, 320e3,
                               480e3),
-                "kd": (0.0, 0.25, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0)},
-}
+                "kd": (0.0, 0.25, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0)}
+TASK_GRIDS = {"service": SERVICE_GRIDS}  # the nominal task keeps the first round's grids
 # the task searches start every gain off but the first searched one (the first round's gap
 # PD search started at its rate gain 2 s/m, which no service passage admits)
 TASK_START = {"gap_pd": {"kd": 0.0}}
-ADMISSIBILITY = "service"  # the task whose tuning passages every controller must pass
 GAIN_MARGIN = 1.25  # admissible gains stay sound at this multiple (gain margin, ~2 dB)
 MARGIN_CHECKED = ("c_vertical", "c_lateral", "kp", "kd")  # the feedback gains
 REPORTED = ("return", "carbody_vertical_rms_cms2", "carbody_lateral_rms_cms2",
@@ -120,17 +120,17 @@ def _evaluate(pool, env_kwargs, name, settings, seeds, speeds, loads,
 
 
 class Admissibility:
-    """The benchmark's admissibility rule on the tuning passages of a task (``ADMISSIBILITY``):
-    a setting is admissible when it fails none of them and scores at least passive's
-    return on every one. ``check(pool, name, settings)`` -> per setting the number of
-    passages it failed or scored below passive on (0: admissible)."""
+    """The benchmark's admissibility rule on the tuning passages of a task with the spread
+    of service (``limenv.env.tasks.ROBUSTNESS``; load AW2, the payload drawn): a setting
+    is admissible when it fails none of them and scores at least passive's return on
+    every one. ``check(pool, name, settings)`` -> per setting the number of passages it
+    failed or scored below passive on (0: admissible)."""
 
-    def __init__(self, pool, task: str, control: str):
-        from limenv.env.tasks import get_task
+    def __init__(self, pool, env_kwargs: dict, tune_seeds, tune_speeds):
+        from limenv.env.tasks import ROBUSTNESS
 
-        t = get_task(task)
-        self.env_kwargs = {"task": task, "control": control}
-        self.passages = (t.tune_seeds, t.tune_speeds, t.tune_loads)
+        self.env_kwargs = {**env_kwargs, **ROBUSTNESS}
+        self.passages = (tuple(tune_seeds), tuple(tune_speeds), (ROBUSTNESS["load"],))
         rows = _passages(pool, self.env_kwargs, "passive", [{}], *self.passages)
         self.passive = {self.key(r): r["return"] for r in rows}
 
@@ -140,8 +140,10 @@ class Admissibility:
 
     def same(self, env_kwargs: dict, seeds, speeds, loads) -> bool:
         """Whether the passages of a search are this rule's own."""
-        return (env_kwargs == self.env_kwargs
-                and (tuple(seeds), tuple(speeds), tuple(loads)) == self.passages)
+        from limenv.env import EnvConfig
+
+        return ((tuple(seeds), tuple(speeds), tuple(loads)) == self.passages
+                and EnvConfig.from_kwargs(env_kwargs) == EnvConfig.from_kwargs(self.env_kwargs))
 
     def check(self, pool, name: str, settings: list[dict], per=None) -> list[int]:
         """Passages each setting failed or scored below passive on; ``per``: the rows of
@@ -194,18 +196,18 @@ def task_search(task: str, controller: str = "skyhook", env_kwargs: dict | None 
     stages = tuple((gain, grids.get(gain, grid)) for gain, grid in stages)
     return search({"task": task, **(env_kwargs or {})}, controller, t.tune_seeds,
                   t.tune_speeds, t.tune_loads, workers, gain_margin=1.0,
-                  admissibility=ADMISSIBILITY, stages=stages,
-                  start=TASK_START.get(controller))
+                  admissibility=True, stages=stages, start=TASK_START.get(controller))
 
 
 def search(env_kwargs: dict, controller: str = "skyhook", seeds=TUNE_SEEDS,
            speeds=(60.0, 80.0), loads=("AW2", "AW0"), workers: int = 2,
-           gain_margin: float = GAIN_MARGIN, admissibility: str | None = None,
+           gain_margin: float = GAIN_MARGIN, admissibility: bool = False,
            stages: tuple | None = None, start: dict | None = None
            ) -> tuple[list[dict], dict]:
-    """Score table of the coordinate search and the chosen settings; ``admissibility``
-    (a task name): every setting also checked by the admissibility rule on that task's
-    tuning passages (``Admissibility``); ``stages``, ``start``: the searched (gain, grid)
+    """Score table of the coordinate search and the chosen settings; ``admissibility``:
+    every setting also checked by the admissibility rule (``Admissibility``) on the
+    searched scenario and speeds with the spread of service; ``stages``, ``start``: the
+    searched (gain, grid)
     pairs and the starting settings in place of ``SEARCHES``'s."""
     if not (isinstance(gain_margin, int | float) and gain_margin >= 1.0):
         raise ValueError(f"gain_margin must be a number >= 1, got {gain_margin!r}")
@@ -216,8 +218,7 @@ def search(env_kwargs: dict, controller: str = "skyhook", seeds=TUNE_SEEDS,
     best = dict(start)
     table: list[dict] = []
     with ProcessPoolExecutor(max_workers=workers) as pool:
-        rule = (None if admissibility is None
-                else Admissibility(pool, admissibility, env_kwargs["control"]))
+        rule = Admissibility(pool, env_kwargs, seeds, speeds) if admissibility else None
         for gain, grid in stages:
             checked = gain in MARGIN_CHECKED and gain_margin > 1.0
             if checked and grid[0] != 0.0:
@@ -239,7 +240,7 @@ def search(env_kwargs: dict, controller: str = "skyhook", seeds=TUNE_SEEDS,
                 own = per if rule.same(env_kwargs, seeds, speeds, loads) else None
                 for row, bad in zip(rows, rule.check(pool, controller, settings, own),
                                     strict=True):
-                    row["service_below_passive"] = bad
+                    row["robust_below_passive"] = bad
                     row["admissible"] = int(bad == 0)
             table += rows
             if checked:
@@ -282,7 +283,7 @@ def main(argv=None) -> int:
         writer = csv.DictWriter(fh, fieldnames=list(table[0]))
         writer.writeheader()
         writer.writerows(table)
-    flags = tuple(k for k in ("failed", "margin_ok", "service_below_passive", "admissible")
+    flags = tuple(k for k in ("failed", "margin_ok", "robust_below_passive", "admissible")
                   if k in table[0])
     values = [k for k in table[0] if k not in flags]
     width = {k: max(10, len(k)) + 2 for k in table[0]}

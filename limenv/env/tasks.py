@@ -74,6 +74,11 @@ class Task:
 
 NOMINAL_KEYWORDS = {"n_cars": 1, "n_modes": 8, "speed_kmh": (50.0, 90.0),
                     "load": ("AW0", "AW2")}
+# the spread a controller meets in service whatever its hardware: the data-sheet sensor
+# noise and the vehicle drawn per episode (payload from tare to crush, suspension +-15 %);
+# the benchmark's admissibility rule tests every controller on a task's passages with it
+ROBUSTNESS = {**DATASHEET_NOISE, "load": "AW2", "payload_range": (0.0, 1.0),
+              "stiffness_tolerance": 0.15, "damping_tolerance": 0.15}
 
 TASKS = {
     "nominal": Task(
@@ -82,9 +87,7 @@ TASKS = {
     "service": Task(
         "service", "nominal closer to service: data-sheet sensor noise, 1 step of sensor "
         "delay, actuator rate limits, payload and +-15 % suspension drawn, 40-100 km/h",
-        {**NOMINAL_KEYWORDS, "speed_kmh": (40.0, 100.0), "load": "AW2",
-         **DATASHEET_NOISE, "sensor_delay": 1, "payload_range": (0.0, 1.0),
-         "stiffness_tolerance": 0.15, "damping_tolerance": 0.15},
+        {**NOMINAL_KEYWORDS, "speed_kmh": (40.0, 100.0), **ROBUSTNESS, "sensor_delay": 1},
         force_rate_limit=DEFAULT_MAX_VERTICAL_FORCE / RATE_RISE_TIME,
         current_rate_limit=DEFAULT_CURRENT_DELTA / RATE_RISE_TIME,
         eval_seeds=(20000, 20001, 20002, 20003, 20004),
