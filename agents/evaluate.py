@@ -35,6 +35,7 @@ import argparse
 import csv
 import json
 import re
+import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -391,7 +392,12 @@ def add_task_statistics(summary: dict, rows: list[dict], task: str) -> None:
     from agents.controllers import CONTROLLERS, MODEL_BASED
     from agents.task_stats import task_summary
 
-    stats = task_summary(rows, (*CONTROLLERS, *MODEL_BASED), controller_group)
+    try:
+        stats = task_summary(rows, (*CONTROLLERS, *MODEL_BASED), controller_group)
+    except ValueError as exc:  # e.g. the best classical controller loses to passive on a case
+        summary["task"] = {"name": task, "error": str(exc)}
+        print(f"python -m agents.evaluate: no task statistics: {exc}", file=sys.stderr)
+        return
     summary["task"] = {"name": task, **stats}
     for name, entry in stats["controllers"].items():
         summary["controllers"][name]["normalized_score"] = entry["normalized_score"]
