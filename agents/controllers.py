@@ -259,15 +259,16 @@ class GapPD(Controller):
 
 
 CONTROLLERS = {"passive": Passive, "skyhook": Skyhook, "gap_pd": GapPD}
-MODEL_BASED = ("lqr", "lqg")  # agents.lqr (imported on use: it builds on this module)
+MODEL_BASED = ("lqr", "lqg", "preview")  # agents.lqr, agents.preview (imported on use:
+# they build on this module)
 
 
 def controller_class(name: str):
     """The class of a classical or model-based controller by name."""
     if name in MODEL_BASED:
-        from agents import lqr
+        from agents import lqr, preview
 
-        return {"lqr": lqr.LQR, "lqg": lqr.LQG}[name]
+        return {"lqr": lqr.LQR, "lqg": lqr.LQG, "preview": preview.Preview}[name]
     try:
         return CONTROLLERS[name]
     except KeyError:
@@ -278,7 +279,7 @@ def controller_class(name: str):
 def applicable(cfg) -> tuple[str, ...]:
     """Names of the controllers that apply to a configuration: passive; skyhook with the
     suspension actuators; gap PD with the motor currents; LQG always, LQR with
-    ``observation="full"``."""
+    ``observation="full"``, the preview LQ with ``wheelbase_preview``."""
     names = ["passive"]
     if cfg.controls_suspension:
         names.append("skyhook")
@@ -287,6 +288,8 @@ def applicable(cfg) -> tuple[str, ...]:
     if cfg.observation == "full":
         names.append("lqr")
     names.append("lqg")
+    if cfg.wheelbase_preview:
+        names.append("preview")
     return tuple(names)
 
 

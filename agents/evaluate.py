@@ -89,7 +89,11 @@ def _task(task) -> list[dict]:
     name, spec, env_kwargs, speed, load, seeds = task
     import torch
 
+    from agents.controllers import controller_class
+
     torch.set_num_threads(1)
+    if spec[0] == "classical":  # what the controller needs in the observation
+        env_kwargs = {**env_kwargs, **getattr(controller_class(spec[1]), "ENV_KWARGS", {})}
     env = make_env(env_kwargs, speed, load)
     ctrl = build_controller(spec, env)
     rows = []
@@ -434,8 +438,11 @@ def controller_specs(env_kwargs: dict, models: list[str], which: str,
     from agents.controllers import applicable
     from limenv.env import EnvConfig
 
+    # a task's evaluation adds the preview LQ (its env with the wheelbase preview)
+    cfg = EnvConfig.from_kwargs(env_kwargs if task is None
+                                else {**env_kwargs, "wheelbase_preview": True})
     specs = {name: ("classical", name) if task is None else ("classical", name, task)
-             for name in applicable(EnvConfig.from_kwargs(env_kwargs))}
+             for name in applicable(cfg)}
     if names is not None:
         specs = {k: v for k, v in specs.items() if k in names or k == "passive"}
     for run in models:

@@ -198,6 +198,7 @@ class _LinearController(Controller):
         V = np.diag([(self.noise.measurement_std(nm) / m.observation_entry(nm, 0)[1]) ** 2
                      for nm in names])
         self.C, self.D = C, da
+        self.W, self.V = W, V  # the filter's design covariances
         self.L = kalman_gain(A, C, W, V)
         self.state_width = self.n_cars * self.nz + n_action
 
