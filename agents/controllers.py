@@ -39,7 +39,12 @@ GAP_RATE_CORNER_HZ = 15.0  # low-pass corner of the gap-rate estimate [Hz]
 # the benchmark's admissibility rule (agents/README.md "Tasks"): task -> controller ->
 # keyword arguments of its ``for_env``; a controller not listed keeps its defaults.
 TASK_GAINS = {
-    "service": {"skyhook": {"c_vertical": 30.0e3, "c_lateral": 20.0e3}},
+    "nominal": {"skyhook": {"c_vertical": 330.0e3, "c_lateral": 640.0e3},
+                "gap_pd": {"kp": 0.0, "kd": 2.0}},
+    # the one-step sensor delay puts the skyhook's stability limit near 150 kN s/m and
+    # makes every gap PD gain lose to passive on some passage
+    "service": {"skyhook": {"c_vertical": 30.0e3, "c_lateral": 20.0e3},
+                "gap_pd": {"kp": 0.0, "kd": 0.0}},
 }
 
 

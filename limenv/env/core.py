@@ -249,6 +249,18 @@ class LimBridgeEnv(Env):
       drawn per episode after the irregularity; the episode's vehicle is
       ``scenario.vehicle``. ``limenv.env.randomize``.
 
+    ## Tasks
+    ``task=NAME`` (``limenv.env.tasks``) sets a named set of the keywords; keywords given
+    beside it replace the task's own. ``"nominal"``: the control benchmark's training
+    scenario (``n_cars=1, n_modes=8, speed_kmh=(50, 90), load=("AW0", "AW2")``, bit for
+    bit). ``"service"``: the nominal passage with the data-sheet sensor noise, the
+    observation one control step old, rate limits (zero to the limit in 20 ms: 500 kN/s,
+    10 1/s, only on the actuators of the control mode), payload from tare to crush and
+    suspension stiffness and damping within +-15 % drawn per episode (``load="AW2"``,
+    from which the payload is drawn), speeds 40-100 km/h. ``"curve"`` (the service task
+    on a curved viaduct) is refused until the model has curves. Each task also holds the
+    benchmark's tuning and held-out passages (``limenv.env.tasks.Task``).
+
     ## Arguments
     Flat keyword arguments, listed with units, defaults and accepted ranges in
     ``LimBridgeEnv.__init__`` (``help(LimBridgeEnv)``): the environment's own (control,
