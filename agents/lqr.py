@@ -200,7 +200,11 @@ class _LinearController(Controller):
         self.C, self.D = C, da
         self.W, self.V = W, V  # the filter's design covariances
         self.L = kalman_gain(A, C, W, V)
-        self.state_width = self.n_cars * self.nz + n_action
+        # the sensor delay: the observation is ``delay`` control steps old; the filter
+        # estimates the state it measures and the gain acts on that estimate carried
+        # forward over the delay with the actions sent since (the last delay + 1 kept)
+        self.delay = int(cfg.sensor_delay)
+        self.state_width = self.n_cars * self.nz + (self.delay + 1) * n_action
 
     def _observed(self, c: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
         """Observation indices of car ``c`` that see the state, with their rows (Cx, Da)."""
@@ -242,9 +246,10 @@ class _LinearController(Controller):
         return 0.0, 0.0, 0.0
 
     def step(self, obs, state):
-        n = obs.shape[0]
+        n, m = obs.shape[0], self.n_action
         z = state[:, :self.n_cars * self.nz].reshape(n, self.n_cars, self.nz)
-        last = state[:, self.n_cars * self.nz:]
+        sent = state[:, self.n_cars * self.nz:]  # the last delay + 1 actions, oldest first
+        last = sent[:, :m]  # the action before the measured state
         new = np.empty_like(z)
         track = np.zeros_like(z)
         ff = np.zeros((n, self.n_cars, self.K.shape[0]))
@@ -252,12 +257,16 @@ class _LinearController(Controller):
             drive, track[:, c], ff[:, c] = self._known(obs, c)
             new[:, c] = self._correct(c, z[:, c], obs[:, self.index[c]], last[:, self.inputs[c]],
                                       drive)
+        now = new
+        for j in range(1, self.delay + 1):  # carried over the delay
+            now = now @ self.Az.T + np.stack([sent[:, j * m:(j + 1) * m][:, self.inputs[c]]
+                                              for c in range(self.n_cars)], axis=1) @ self.Bz.T
         action = np.zeros((n, self.n_action))
-        a = -np.einsum("uz,ncz->ncu", self.K, new + track) - ff
+        a = -np.einsum("uz,ncz->ncu", self.K, now + track) - ff
         for c in range(self.n_cars):
             action[:, self.inputs[c]] = a[:, c]
         action = np.clip(action, -1.0, 1.0)
-        return action, np.concatenate([new.reshape(n, -1), action], axis=1)
+        return action, np.concatenate([new.reshape(n, -1), sent[:, m:], action], axis=1)
 
 
 class LQG(_LinearController):
