@@ -2,13 +2,14 @@
 
 Every controller runs the same passages (seed, speed, load), which pairs them:
 
-- normalised score per passage: 0 is passive's return on that passage, 1 the
-  reference's improvement over passive averaged over the passage's case (speed, load:
-  the held-out seeds of a case differ in the irregularity and the drawn vehicle only),
+- normalised score per passage: ``(R - R_passive) / s``, 0 is passive's return on that
+  passage, ``s`` the reference's mean improvement over passive on the task's passages,
   the reference being the best classical controller of the task (highest mean return
-  over the passages among the classical and model-based controllers, passive aside; its
-  scores average 1 over every case); the IQM over the runs x passages with a 95 % paired
-  passage-bootstrap interval;
+  among the classical and model-based controllers, passive aside; its scores average 1
+  over the task). One scale for the task: on the service task no classical controller
+  beats passive on average at 85-90 km/h, where a per-passage or per-speed scale would
+  be undefined; the speed bands show where the reference stands below 1. The IQM over
+  the runs x passages with a 95 % paired passage-bootstrap interval;
 - against each baseline (every classical controller, passive included, but itself): the
   mean paired difference of the normalised scores, the difference of their IQMs and
   rliable's probability of improvement, each with its interval (``agents.stats``,
@@ -112,7 +113,7 @@ def task_summary(rows: list[dict], classical, group_of, reps: int = PAIRED_REPS)
     failed = passage_table(rows, "terminated", group_of)[1]
     effort = {k: passage_table(rows, k, group_of)[1] for k in EFFORT}
     ref = reference_controller(returns, classical)
-    cases = [(speed, load) for _, speed, load in passages]
+    cases = ["task"] * len(passages)  # one scale over the task's passages
     scores = {g: normalized_scores(m, returns["passive"][0], returns[ref][0], cases)
               for g, m in returns.items()}
     baselines = [g for g in returns if g in classical]

@@ -1,5 +1,6 @@
 """The task statistics of agents.evaluate --task on synthetic passages with known scores."""
 
+import numpy as np
 import pytest
 
 from agents.evaluate import controller_group
@@ -14,7 +15,7 @@ def synthetic_rows():
     s1 is worse than passive (-0.5)."""
     rows = []
     for seed in (1, 2, 3, 4):
-        for speed in (40.0, 50.0, 70.0, 90.0):
+        for speed in SPEEDS:
             gain = 1.5 + speed / 200.0  # the skyhook's improvement: the same per case
             p = -3.0 - speed / 100.0 - 0.1 * seed
             sky = p + gain
@@ -29,18 +30,28 @@ def synthetic_rows():
     return rows
 
 
+SPEEDS = (40.0, 50.0, 70.0, 90.0)
+SCALE = 1.5 + np.mean(SPEEDS) / 200.0  # the skyhook's mean improvement over the task
+
+
 def test_scores_are_normalised_per_passage_by_passive_and_the_best_classical():
     out = task_summary(synthetic_rows(), CLASSICAL, controller_group, reps=300)
     assert out["reference"] == "skyhook" and out["baselines"] == list(CLASSICAL)
     c = out["controllers"]
-    assert c["skyhook"]["normalized_score"]["iqm"] == pytest.approx(1.0)
+    gain = {v: (1.5 + v / 200.0) / SCALE for v in SPEEDS}  # the skyhook's score per speed
+    assert c["skyhook"]["normalized_score"]["mean"] == pytest.approx(1.0)
+    # 16 scores, 4 per speed: the IQM is the mean of the 50 and 70 km/h ones
+    assert c["skyhook"]["normalized_score"]["iqm"] == pytest.approx(
+        0.5 * (gain[50.0] + gain[70.0]))
     assert c["passive"]["normalized_score"]["iqm"] == pytest.approx(0.0)
-    assert c["lqg"]["normalized_score"]["iqm"] == pytest.approx(0.2)
+    assert c["lqg"]["normalized_score"]["mean"] == pytest.approx(0.2)
     ppo = c["ppo_service"]
     assert ppo["runs"] == 2 and ppo["passages"] == 16
-    # 32 scores: 4 x -0.5, 12 x 0.5, 16 x 1.5; 8 cut on each side leave 8 x 0.5, 8 x 1.5
-    assert ppo["normalized_score"]["iqm"] == pytest.approx((8 * 0.5 + 8 * 1.5) / 16)
-    assert ppo["normalized_score"]["mean"] == pytest.approx((16 * 1.5 + 12 * 0.5 - 2) / 32)
+    s0 = [1.5 * gain[v] for v in SPEEDS for _ in range(4)]
+    s1 = [(0.5 if v > 40 else -0.5) * gain[v] for v in SPEEDS for _ in range(4)]
+    pooled = np.sort(s0 + s1)  # 32 scores, 8 cut on each side
+    assert ppo["normalized_score"]["iqm"] == pytest.approx(pooled[8:24].mean())
+    assert ppo["normalized_score"]["mean"] == pytest.approx(np.mean(s0 + s1))
     # per passage, P(X > skyhook) over the two runs: 1/2 (one run above, one below)
     assert ppo["probability_of_improvement"]["skyhook"]["value"] == pytest.approx(0.5)
     assert ppo["probability_of_improvement"]["passive"]["value"] == pytest.approx(
@@ -57,7 +68,8 @@ def test_speed_bands_hold_their_passages_only():
     bands = out["by_speed_band"]
     assert list(bands) == ["40-55", "60-75", "80-100"]
     assert bands["40-55"]["ppo_service"]["passages"] == 8
-    assert bands["60-75"]["ppo_service"]["normalized_score"]["iqm"] == pytest.approx(1.0)
+    g70 = (1.5 + 70.0 / 200.0) / SCALE
+    assert bands["60-75"]["ppo_service"]["normalized_score"]["iqm"] == pytest.approx(g70)
     low = bands["40-55"]["ppo_service"]
     assert low["passages_below_passive"] == 4
     assert low["probability_of_improvement"]["passive"]["value"] == pytest.approx(0.75)
