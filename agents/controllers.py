@@ -35,6 +35,22 @@ GAP_KP = 0.0  # gap controller: current-factor change per metre of gap deviation
 # than the gap it holds)
 GAP_KD = 2.0  # gap controller: current-factor change per m/s of gap rate [s/m]
 GAP_RATE_CORNER_HZ = 15.0  # low-pass corner of the gap-rate estimate [Hz]
+# Gains chosen per task (limenv.env.tasks) by ``python -m agents.tune --task NAME`` under
+# the benchmark's admissibility rule (agents/README.md "Tasks"): task -> controller ->
+# keyword arguments of its ``for_env``; a controller not listed keeps its defaults.
+TASK_GAINS = {
+    "nominal": {"skyhook": {"c_vertical": 330.0e3, "c_lateral": 640.0e3},
+                "gap_pd": {"kp": 0.0, "kd": 2.0}},
+    # the one-step sensor delay puts the skyhook's stability limit near 150 kN s/m and
+    # makes every gap PD gain lose to passive on some passage
+    "service": {"skyhook": {"c_vertical": 30.0e3, "c_lateral": 20.0e3},
+                "gap_pd": {"kp": 0.0, "kd": 0.0}},
+}
+
+
+def task_gains(task: str | None, name: str) -> dict:
+    """The gains of controller ``name`` on the task ``task`` (None: the defaults)."""
+    return dict(TASK_GAINS.get(task, {}).get(name, {})) if task is not None else {}
 
 
 def _env_parts(env):
@@ -248,15 +264,16 @@ class GapPD(Controller):
 
 
 CONTROLLERS = {"passive": Passive, "skyhook": Skyhook, "gap_pd": GapPD}
-MODEL_BASED = ("lqr", "lqg")  # agents.lqr (imported on use: it builds on this module)
+MODEL_BASED = ("lqr", "lqg", "preview")  # agents.lqr, agents.preview (imported on use:
+# they build on this module)
 
 
 def controller_class(name: str):
     """The class of a classical or model-based controller by name."""
     if name in MODEL_BASED:
-        from agents import lqr
+        from agents import lqr, preview
 
-        return {"lqr": lqr.LQR, "lqg": lqr.LQG}[name]
+        return {"lqr": lqr.LQR, "lqg": lqr.LQG, "preview": preview.Preview}[name]
     try:
         return CONTROLLERS[name]
     except KeyError:
@@ -267,7 +284,7 @@ def controller_class(name: str):
 def applicable(cfg) -> tuple[str, ...]:
     """Names of the controllers that apply to a configuration: passive; skyhook with the
     suspension actuators; gap PD with the motor currents; LQG always, LQR with
-    ``observation="full"``."""
+    ``observation="full"``, the preview LQ with ``wheelbase_preview``."""
     names = ["passive"]
     if cfg.controls_suspension:
         names.append("skyhook")
@@ -276,6 +293,8 @@ def applicable(cfg) -> tuple[str, ...]:
     if cfg.observation == "full":
         names.append("lqr")
     names.append("lqg")
+    if cfg.wheelbase_preview:
+        names.append("preview")
     return tuple(names)
 
 
