@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 from limenv import validation as v
 
 DAMPING_MODELS = ("modal", "rayleigh")
+MODAL_BASES = ("frame", "span")
 
 
 @dataclass(frozen=True)
@@ -115,10 +116,21 @@ class BridgeConfig:
     calibrate: bool = True  # tune girder E and pier width to the two target frequencies
     target_vertical_hz: float = 3.16  # Hz, first vertical girder frequency (paper Sec. 3.3)
     target_lateral_hz: float = 3.05  # Hz, first lateral girder frequency (paper Sec. 3.3)
+    # Long viaducts (limenv.bridge.viaduct), left out of repr (and of the cache keys made
+    # from it): 'frame' the modes of the whole frame; 'span' per-span modal groups, the
+    # n_modes lowest modes of one span on half piers, the same in every span, of which the
+    # step integrates only the spans under and next to the train
+    modal_basis: str = field(default="frame", repr=False)
+    # 'span' basis: the spans (1-based) whose midspan response is an output; None: every span
+    monitor_spans: tuple[int, ...] | None = field(default=None, repr=False)
+    # 'span' basis: False integrates every span at every step (the reference of the window)
+    window: bool = field(default=True, repr=False)
 
     def __post_init__(self) -> None:
         self.validate()
         object.__setattr__(self, "n_modes", int(self.n_modes))  # 40.0, np.int64(40) -> 40
+        if self.monitor_spans is not None:
+            object.__setattr__(self, "monitor_spans", tuple(int(k) for k in self.monitor_spans))
 
     @property
     def n_piers(self) -> int:
@@ -167,6 +179,18 @@ class BridgeConfig:
             v.positive("rayleigh_upper_hz", self.rayleigh_upper_hz)
         v.positive("target_vertical_hz", self.target_vertical_hz)
         v.positive("target_lateral_hz", self.target_lateral_hz)
+        v.one_of("modal_basis", self.modal_basis, MODAL_BASES)
+        if not isinstance(self.window, bool):
+            raise v.ArgumentTypeError(f"window must be True or False, got {self.window!r}")
+        if self.monitor_spans is not None:
+            spans = tuple(self.monitor_spans)
+            if not spans or any(isinstance(k, bool) or int(k) != k or not 1 <= k <= self.n_spans
+                                for k in spans) or len(set(spans)) != len(spans):
+                raise ValueError(f"monitor_spans must list distinct span numbers from 1 to "
+                                 f"n_spans = {self.n_spans}, got {self.monitor_spans!r}")
+            if self.modal_basis == "frame" and spans != tuple(range(1, self.n_spans + 1)):
+                raise ValueError("monitor_spans applies to modal_basis='span'; the frame basis "
+                                 "outputs every span")
         if not isinstance(self.section, BoxSectionConfig):
             raise ValueError(f"section must be a BoxSectionConfig, got {type(self.section).__name__}")
         if not isinstance(self.pier, PierConfig):

@@ -264,16 +264,28 @@ def _centre_basis(girder_nodes: list[list[int]], n_full: int, le: float) -> np.n
     return np.array(rows)
 
 
-def _assemble(cfg: BridgeConfig, sec: SectionProperties, E: float, pier_width: float) -> _Frame:
+def _assemble(cfg: BridgeConfig, sec: SectionProperties, E: float, pier_width: float,
+              unit: bool = False) -> _Frame:
+    """The frame of ``cfg``; ``unit``: one span of a viaduct instead, on a half pier at
+    each end (``limenv.bridge.viaduct``: stiffness and mass halved, the other half carries
+    the neighbouring span)."""
     fa = FrameAssembler()
     girder = _girder_beam(cfg, sec, E)
     pier = _pier_beam(cfg, pier_width)
+    n_spans = cfg.n_spans
+    supports = range(1, cfg.n_spans)
+    if unit:
+        pier = replace(pier, EA=0.5 * pier.EA, EI_y=0.5 * pier.EI_y, EI_z=0.5 * pier.EI_z,
+                       GJ=0.5 * pier.GJ, mass=0.5 * pier.mass,
+                       polar_inertia=0.5 * pier.polar_inertia)
+        n_spans = 1
+        supports = range(2)
     n_e = cfg.elements_per_span
     le = cfg.span_length / n_e
     z_axis = cfg.pier.height + sec.shear_centre_z
     # pier tops (bearing level) at the intermediate supports
     pier_tops, pier_nodes = {}, []
-    for j in range(1, cfg.n_spans):
+    for j in supports:
         x = j * cfg.span_length
         nodes = [fa.add_node((x, 0.0, cfg.pier.height * i / cfg.pier.n_elements))
                  for i in range(cfg.pier.n_elements + 1)]
@@ -283,7 +295,7 @@ def _assemble(cfg: BridgeConfig, sec: SectionProperties, E: float, pier_width: f
         pier_tops[j] = nodes[-1]
         pier_nodes += nodes
     girder_nodes = []
-    for s in range(cfg.n_spans):
+    for s in range(n_spans):
         x0 = s * cfg.span_length
         nodes = [fa.add_node((x0 + i * le, 0.0, z_axis)) for i in range(n_e + 1)]
         for a, b in zip(nodes[:-1], nodes[1:], strict=True):
@@ -336,32 +348,37 @@ def _first(frame: _Frame, labels: tuple[str, ...], n_search: int = 12) -> tuple[
                  for label in labels)
 
 
-def calibrate(cfg: BridgeConfig) -> tuple[float, float]:
-    """Girder E [Pa] and pier width [m] meeting the first vertical and lateral targets.
+def calibrate(cfg: BridgeConfig, unit: bool = False) -> tuple[float, float]:
+    """Girder E [Pa] and pier width [m] meeting the first vertical and lateral targets
+    (``unit``: those of one span on half piers, ``limenv.bridge.viaduct``).
 
     Cached on the fields that change the frequencies (not modes kept, damping, track).
     """
-    return _calibrate(replace(cfg, n_modes=1, damping_model="modal", damping_ratio=0.0,
-                              rayleigh_upper_hz=None, track_eccentricity=0.0, rail_height=0.0,
-                              calibrate=True))
+    base = replace(cfg, n_modes=1, damping_model="modal", damping_ratio=0.0,
+                   rayleigh_upper_hz=None, track_eccentricity=0.0, rail_height=0.0,
+                   calibrate=True)
+    if unit:
+        base = replace(base, n_spans=1, modal_basis="frame", monitor_spans=None, window=True)
+    return _calibrate(base, unit)
 
 
 @lru_cache(maxsize=32)
-def _calibrate(cfg: BridgeConfig) -> tuple[float, float]:
+def _calibrate(cfg: BridgeConfig, unit: bool = False) -> tuple[float, float]:
     """``_solve_calibration`` through the disk cache, keyed on ``repr(cfg)``."""
 
     def solve() -> dict[str, np.ndarray]:
         with single_threaded_blas():
-            E, width = _solve_calibration(cfg)
+            E, width = _solve_calibration(cfg, unit)
         return {"girder_elastic_modulus": np.array(E), "pier_width": np.array(width)}
 
     names = ("girder_elastic_modulus", "pier_width")
-    out = disk.load_or_compute("calibration", disk.entry_key("calibration", repr(cfg)), names,
+    key = repr(cfg) if not unit else "span on half piers " + repr(cfg)
+    out = disk.load_or_compute("calibration", disk.entry_key("calibration", key), names,
                                solve)
     return float(out[names[0]]), float(out[names[1]])
 
 
-def _solve_calibration(cfg: BridgeConfig) -> tuple[float, float]:
+def _solve_calibration(cfg: BridgeConfig, unit: bool = False) -> tuple[float, float]:
     """Girder E [Pa] and pier width [m] meeting the first vertical and lateral targets.
 
     Scaling estimates (f ~ sqrt(E) for the girder bending, f ~ width^1.5 for the
@@ -375,7 +392,7 @@ def _solve_calibration(cfg: BridgeConfig) -> tuple[float, float]:
 
     @cache
     def first(e_mod: float, width: float) -> tuple[float, float]:
-        return _first(_assemble(cfg, sec, e_mod, width), ("vertical", "lateral"))
+        return _first(_assemble(cfg, sec, e_mod, width, unit), ("vertical", "lateral"))
 
     def residual(which: int, e_mod: float, width: float) -> float:
         f = first(e_mod, width)[which]
@@ -469,14 +486,27 @@ def _model_from_frame(frame: _Frame, omega, phi, zeta, labels, *, n_spans, span_
 
 @lru_cache(maxsize=32)
 def build_bridge(cfg: BridgeConfig | None = None) -> BridgeModel:
-    """Assemble, calibrate (if ``cfg.calibrate``) and solve the bridge; cached per config."""
+    """Assemble, calibrate (if ``cfg.calibrate``) and solve the bridge; cached per config.
+
+    ``cfg.modal_basis = 'span'``: the viaduct of per-span modal groups
+    (``limenv.bridge.viaduct.ViaductModel``)."""
     cfg = BridgeConfig() if cfg is None else cfg
+    if cfg.modal_basis == "span":
+        from limenv.bridge.viaduct import viaduct_model
+
+        return viaduct_model(cfg)
+    return frame_model(cfg)
+
+
+def frame_model(cfg: BridgeConfig, unit: bool = False) -> BridgeModel:
+    """The frame's modal model (``unit``: of one span on half piers, whatever
+    ``cfg.n_spans``; ``limenv.bridge.viaduct``)."""
     sec = box_girder_properties(cfg.section)
     if cfg.calibrate:
-        E, width = calibrate(cfg)
+        E, width = calibrate(cfg, unit)
     else:
         E, width = cfg.girder_elastic_modulus, cfg.pier.width
-    frame = _assemble(cfg, sec, E, width)
+    frame = _assemble(cfg, sec, E, width, unit)
     omega, phi = _solve_modes(frame.K, frame.M, cfg.n_modes, cached=True)
     fractions = _fractions(frame, phi)
     labels = _labels(fractions)
@@ -490,7 +520,8 @@ def build_bridge(cfg: BridgeConfig | None = None) -> BridgeModel:
                    "target_lateral_hz": cfg.target_lateral_hz, "calibrated": cfg.calibrate}
     _freeze(fractions)
     return _model_from_frame(
-        frame, omega, phi, zeta, labels, n_spans=cfg.n_spans, span_length=cfg.span_length,
+        frame, omega, phi, zeta, labels, n_spans=1 if unit else cfg.n_spans,
+        span_length=cfg.span_length,
         e=cfg.track_eccentricity, h4=cfg.rail_height, section=sec,
         mass_per_length={"girder": girder.mass - m_s, "secondary": m_s, "total": girder.mass},
         calibration=calibration, fractions=fractions)

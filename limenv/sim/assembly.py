@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from limenv.bridge.model import track_coupling
+from limenv.bridge.viaduct import ViaductModel, kernel_window, no_window
 from limenv.sim.config import LIM_TOL
 from limenv.sim.contacts import ContactModel
 from limenv.sim.kernel import KernelState, PassageModel, SharedModel, Workspace, make_workspace
@@ -185,6 +186,23 @@ def build_kernel_model(
     keep, comp_start = coupled_modes(bridge.track_table.coef)
     omega = np.asarray(bridge.omega)[keep]
     cdamp = np.asarray(bridge.modal_damping)[keep]
+    modal = dict(
+        diag_a=nm.a0 + nm.a1 * cdamp + omega**2,
+        cdamp=cdamp,
+        omega2=omega**2,
+        # coefficient index before the mode index: the step's loops run over modes
+        shape=np.ascontiguousarray(bridge.track_table.coef[:, :, keep, :].transpose(0, 1, 3, 2)),
+        elem_len=float(bridge.track_table.element_length),
+        bridge_len=float(bridge.length),
+        midspan=np.ascontiguousarray(np.asarray(bridge.midspan_shapes)[:, :, keep]),
+        comp_start=comp_start)
+    if isinstance(bridge, ViaductModel):
+        iface = np.asarray(cars[0].iface_offset, dtype=float)
+        offs = np.asarray(car_offsets, dtype=float)
+        modal = kernel_window(bridge, keep, comp_start, float(offs.min() + iface.min()),
+                              float(offs.max() + iface.max()), float(max(speeds)) * dt, dt,
+                              nm.a0, nm.a1)
+        comp_start = modal["comp_start"]
     per = [condense_car(car, nm, v, contact) for car, v in zip(cars, speeds, strict=True)]
     stacked = {k: np.ascontiguousarray(np.stack([p[k] for p in per])) for k in per[0]
                if k != "contact"}
@@ -194,6 +212,13 @@ def build_kernel_model(
     iface_comp = np.asarray(cars[0].iface_component, dtype=np.int64)
     grp, grp_cols, grp_count, grp_cols2, grp_count2, grp_h0 = coupling_groups(
         t_count, t_cols, t2_count, t2_cols, iface_comp, comp_start)
+    if "win_slots" not in modal:
+        modal.update(no_window(grp.shape[0]))
+    else:  # the groups whose coupled coordinates include vertical ones
+        modal["win_gvert"] = np.array(
+            [int(any(iface_comp[c] == 2 for c in (*grp_cols[g, :grp_count[g]],
+                                                  *grp_cols2[g, :grp_count2[g]])))
+             for g in range(grp.shape[0])], dtype=np.int64)
     uu_count, uu_cols = sparsity([stacked["M"], stacked["C"]])
     uw_count, uw_cols = sparsity([stacked["K_uw"], stacked["C_uw"]])
     wu_count, wu_cols = sparsity([stacked["Q"], stacked["C_wu"]])
@@ -203,15 +228,6 @@ def build_kernel_model(
         car0.motor_iface) else 0.0
     kp = lim.kernel_params()
     shared = SharedModel(
-        diag_a=nm.a0 + nm.a1 * cdamp + omega**2,
-        cdamp=cdamp,
-        omega2=omega**2,
-        # coefficient index before the mode index: the step's loops run over modes
-        shape=np.ascontiguousarray(bridge.track_table.coef[:, :, keep, :].transpose(0, 1, 3, 2)),
-        elem_len=float(bridge.track_table.element_length),
-        bridge_len=float(bridge.length),
-        midspan=np.ascontiguousarray(np.asarray(bridge.midspan_shapes)[:, :, keep]),
-        comp_start=comp_start,
         t_count=t_count,
         t_cols=t_cols,
         t2_count=t2_count,
@@ -240,6 +256,7 @@ def build_kernel_model(
         irr_dx=float(irr_dx),
         dt=float(dt), a0=nm.a0, a1=nm.a1, a2=nm.a2,
         lag_coef=1.0 if actuator_tau <= 0.0 else float(-np.expm1(-dt / actuator_tau)),
+        **modal,
     )
     passages = PassageModel(
         speed=np.asarray(speeds, dtype=float),
@@ -266,7 +283,11 @@ def initial_state(shared: SharedModel, passages: PassageModel, n_cars: int) -> K
         q=z((B, n)), qd=z((B, n)), qdd=z((B, n)),
         u=z((B, n_cars, nf)), ud=z((B, n_cars, nf)), udd=z((B, n_cars, nf)),
         t=z(B), f_act=z((B, n_cars, na)), lim_u=z((B, n_cars, n_motor, 3)), lim_w=lim_w,
-        status=z(B, dtype=np.int64),
+        status=z(B, dtype=np.int64), win_lo=z((B, 1), dtype=np.int64),
+        park_q=z((B, shared.win_n_spans, shared.win_R.shape[0])),
+        park_qd=z((B, shared.win_n_spans, shared.win_R.shape[0])),
+        park_t=z((B, shared.win_n_spans)),
+        win_cs=np.tile(shared.comp_start, (B, 1)), win_h0=np.tile(shared.grp_h0, (B, 1)),
     )
 
 

@@ -65,10 +65,14 @@ from limenv.sim.stages import (
     interface_forces,
     lim_forces,
     modal_load,
-    modal_solve,
+    modal_solve_from,
     newmark_history,
     newmark_update,
     track_input,
+    window_fits,
+    window_outputs,
+    window_park,
+    window_range,
 )
 
 # Status codes written to ``state.status``.
@@ -77,6 +81,7 @@ STATUS_NONFINITE = 1
 STATUS_COLLISION = 2
 STATUS_LIM_NOT_CONVERGED = 3
 STATUS_CONTACT_NOT_CONVERGED = 4
+STATUS_WINDOW = 5
 
 
 class SharedModel(NamedTuple):
@@ -139,6 +144,22 @@ class SharedModel(NamedTuple):
     a1: float
     a2: float
     lag_coef: float  # actuator first-order lag per step: 1 - exp(-dt/tau)
+    # the window of a viaduct of per-span modal groups (limenv.bridge.viaduct; win_slots = 0:
+    # none, the arrays empty): W slots of m modes, span s in slot s % W
+    win_slots: int  # W
+    win_park: int  # 1: park the spans the train has left (0: integrate every span)
+    win_n_spans: int
+    win_span_len: float  # [m]
+    win_rear: float  # rearmost interface coordinate from the front axle [m]
+    win_front: float  # foremost ... [m]
+    win_nv: int  # vertical-only modes of a span
+    win_cols: np.ndarray  # (W, m) int64 columns of each slot's modes
+    win_gvert: np.ndarray  # (n_grp,) int64 1 where a coordinate group couples to vertical ones
+    win_R: np.ndarray  # (m, 2, 2) free-vibration step of each mode, (q, q') -> (q, q')
+    win_cdamp: np.ndarray  # (m,) 2 zeta omega of one span's modes
+    win_w2: np.ndarray  # (m,) omega^2
+    win_mid: np.ndarray  # (2, m) one span's midspan shapes (lateral, vertical)
+    win_mon: np.ndarray  # (n_mon,) int64 monitored spans, in the order of the deck columns
 
 
 class PassageModel(NamedTuple):
@@ -188,6 +209,12 @@ class KernelState(NamedTuple):
     lim_u: np.ndarray  # (B, n_cars, nm, 3) LIM force on bogie: dF_z (beyond static), M_roll, M_pitch
     lim_w: np.ndarray  # (B, n_cars, nm, 2) LIM force on plate: F_z (total), M_roll
     status: np.ndarray  # (B,) int64
+    win_lo: np.ndarray  # (B, 1) int64 first span of the window (viaducts; limenv.bridge.viaduct)
+    park_q: np.ndarray  # (B, n_spans, m) parked spans' modal displacement at park_t
+    park_qd: np.ndarray  # (B, n_spans, m) ... velocity
+    park_t: np.ndarray  # (B, n_spans) [s]
+    win_cs: np.ndarray  # (B, 3) int64 comp_start over the spans the train is on
+    win_h0: np.ndarray  # (B, n_grp) int64 grp_h0 ... (both rewritten at every step)
 
 
 class Workspace(NamedTuple):
@@ -329,25 +356,38 @@ def advance_passage(m, p, st, ws, contact, b, currents, act_cmd, n_sub, out, lay
                 m.ww_count, m.ww_cols)
     kin = (W.u1, S.u, S.ud, W.w1, W.gq, W.wc, W.onb, W.rslope, v, a1, m.ws_iface)
 
+    # a viaduct's window (limenv.bridge.viaduct): the first modes of the track components
+    # and coordinate groups follow the train, positions on the deck from the window's start
+    windowed = m.win_slots > 0
+    win_lo = S.win_lo
+    cstart = S.win_cs if windowed else m.comp_start
+    gh0 = S.win_h0 if windowed else m.grp_h0
     for step in range(n_sub):
         row = out[step]
         t1 = t_all[b] + m.dt
         xf = P.x_front0 + v * t1
+        x_win = 0.0
+        if windowed:
+            if not window_fits(xf, m.win_front, m.win_span_len, win_lo, m.win_slots):
+                status_all[b] = STATUS_WINDOW
+                return step
+            x_win = window_range(xf, m.win_front, m.win_span_len, m.win_n_spans, m.win_slots,
+                                 m.win_nv, win_lo, m.win_gvert, m.diag_a.shape[0], cstart, gh0)
 
         newmark_history(S.q, S.qd, S.qdd, m.cdamp, a0, a1, a2, W.hv, W.ha, W.rhs0)
         actuator_lag(act_cmd, m.lag_coef, S.f_act)
-        n_on = track_input(xf, v, m.car_off, m.iface_off, m.iface_comp, m.iface_irr,
-                           m.comp_start, m.shape, m.elem_len, m.bridge_len, P.irr, P.irr_x0,
-                           m.irr_dx, W.hv, W.ha, W.G, W.onb, W.rslope, W.wc)
+        n_on = track_input(xf - x_win, v, m.car_off, m.iface_off, m.iface_comp, m.iface_irr,
+                           cstart, m.shape, m.elem_len, m.bridge_len - x_win, P.irr,
+                           P.irr_x0 - x_win, m.irr_dx, W.hv, W.ha, W.G, W.onb, W.rslope, W.wc)
         car_rhs(S.u, S.ud, S.udd, S.f_act, W.wc, a0, a1, a2, P, patterns, W.hu_v, W.hu_a,
                 W.base_u, W.ubar0, W.fc0)
         contact_input(cs, cp, cst, cw, xf, v, m.car_off, m.iface_off, m.ws_iface,
                       m.half_spacing, P.irr, P.irr_x0, m.irr_dx)
         coupled = n_on > 0
         if coupled:
-            assemble_modal(m.diag_a, P.T0, P.T1, P.T2, W.G, W.onb, m.comp_start, m.iface_comp,
+            assemble_modal(m.diag_a, P.T0, P.T1, P.T2, W.G, W.onb, cstart, m.iface_comp,
                            m.grp, m.grp_cols, m.grp_count, m.grp_cols2, m.grp_count2,
-                           m.grp_h0, W.H4, W.A)
+                           gh0, W.H4, W.A)
 
         # fixed point on the LIM and contact forces: the matrix is fixed, the right-hand
         # side changes
@@ -359,9 +399,9 @@ def advance_passage(m, p, st, ws, contact, b, currents, act_cmd, n_sub, out, lay
             apply_lim_forces(W.ubar0, W.fc0, S.lim_u, S.lim_w, m.lim_f0, P.KB, P.QKB,
                              m.motor_iface, W.ubar, W.fc)
             contact_apply(cs, cp, cst, cw, m.ws_iface, W.ubar, W.fc)
-            modal_load(W.rhs0, W.fc, W.G, W.onb, m.comp_start, m.iface_comp, W.q1)
-            modal_solve(W.A, m.diag_a, coupled, W.q1)
-            car_response(W.q1, v, a1, W.ubar, W.wc, W.G, W.onb, m.comp_start, m.iface_comp,
+            modal_load(W.rhs0, W.fc, W.G, W.onb, cstart, m.iface_comp, W.q1)
+            modal_solve_from(W.A, m.diag_a, coupled, cstart, W.q1)
+            car_response(W.q1, v, a1, W.ubar, W.wc, W.G, W.onb, cstart, m.iface_comp,
                          P.P_K, P.P_C, W.u1, W.gq, W.w1)
             change, collide = lim_forces(W.u1, W.w1, W.gq, W.rslope, currents, m.motor_dofs,
                                          m.motor_iface, m.lim_params, m.lim_f0, m.lim_z0,
@@ -379,15 +419,22 @@ def advance_passage(m, p, st, ws, contact, b, currents, act_cmd, n_sub, out, lay
 
         finite = newmark_update(W.q1, W.u1, a0, a1, a2, S.q, S.qd, S.qdd, S.u, S.ud, S.udd)
         t_all[b] = t1
+        if windowed and m.win_park:
+            window_park(xf, m.win_rear, m.win_span_len, m.win_n_spans, m.win_cols, t1, win_lo,
+                        S.q, S.qd, S.qdd, S.park_q, S.park_qd, S.park_t)
 
         row[lay.t] = t1
         row[lay.x_front] = xf
-        deck_outputs(S.q, S.qdd, P.f_static, W.G, W.onb, m.comp_start, m.iface_comp,
+        deck_outputs(S.q, S.qdd, P.f_static, W.G, W.onb, cstart, m.iface_comp,
                      m.midspan, m.omega2, W.qs, row, lay.deck_disp, lay.deck_acc,
                      lay.deck_static)
+        if windowed:
+            window_outputs(t1, m.dt, win_lo, m.win_cols, m.win_mon, m.win_R, m.win_cdamp,
+                           m.win_w2, m.win_mid, S.q, S.qdd, W.qs, S.park_q, S.park_qd,
+                           S.park_t, row, lay.deck_disp, lay.deck_acc, lay.deck_static)
         car_outputs(S.u, S.udd, S.f_act, m.obs_rows, P.B_act, row, lay.obs_acc, lay.stroke,
                     lay.act_force)
-        interface_forces(W.q1, W.fc, W.G, W.onb, m.comp_start, m.iface_comp, P.T0, P.T1, P.T2,
+        interface_forces(W.q1, W.fc, W.G, W.onb, cstart, m.iface_comp, P.T0, P.T1, P.T2,
                          m.t_count, m.t_cols, m.t2_count, m.t2_cols, W.gq, W.fk)
         contact_outputs(cs, cp, cst, cw, S.u, W.fk, m.ws_iface, m.half_spacing, P.P_static, row,
                         lay)

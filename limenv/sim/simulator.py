@@ -37,6 +37,8 @@ STATUS_TEXT = {
     kernel.STATUS_COLLISION: "motor struck the reaction plate",
     kernel.STATUS_LIM_NOT_CONVERGED: "LIM force iteration did not converge",
     kernel.STATUS_CONTACT_NOT_CONVERGED: "wheel-rail contact iteration did not converge",
+    kernel.STATUS_WINDOW: "the train reached a span beyond the viaduct's window (a faster "
+                          "passage than the batch was built for)",
 }
 
 
@@ -297,7 +299,7 @@ class BatchSimulator:
         self.passages.irr[b] = self.irregularity_table(self.scenarios[b], rng)
         st = self.state
         for arr in (st.q, st.qd, st.qdd, st.u, st.ud, st.udd, st.f_act, st.lim_u,
-                    *self.contact_state):
+                    st.win_lo, st.park_q, st.park_qd, st.park_t, *self.contact_state):
             arr[b] = 0.0
         st.t[b] = 0.0
         st.lim_w[b] = 0.0

@@ -18,7 +18,9 @@ fixed point:           (the driver's loop)              Eqs. 1-3, 9, 18
   ``lim_forces``       ``lim``                          Eqs. 1-3, 9
   contact update       the contact's role               (beyond the paper)
 ``newmark_update``     ``newmark``                      Newmark scheme of Eq. 13
+``window_park``        ``modal``                        (viaducts, limenv.bridge.viaduct)
 ``deck_outputs``       ``outputs``                      Eq. 10
+``window_outputs``     ``modal``                        (viaducts)
 ``car_outputs``        ``outputs``
 ``interface_forces``   ``outputs``                      Eq. 8
 contact outputs        the contact's role               Eqs. 8, 17; Sec. 3.3.3
@@ -42,7 +44,16 @@ from limenv.sim.stages.car import actuator_lag, apply_lim_forces, car_response, 
 from limenv.sim.stages.contact import apply_contact_forces, contact_forces, contact_input
 from limenv.sim.stages.creep import apply_creep_forces, creep_forces, creep_wheel_outputs
 from limenv.sim.stages.lim import lim_forces
-from limenv.sim.stages.modal import assemble_modal, modal_load, modal_solve
+from limenv.sim.stages.modal import (
+    assemble_modal,
+    modal_load,
+    modal_solve,
+    modal_solve_from,
+    window_fits,
+    window_outputs,
+    window_park,
+    window_range,
+)
 from limenv.sim.stages.newmark import newmark_history, newmark_update
 from limenv.sim.stages.outputs import (
     car_outputs,
@@ -57,4 +68,6 @@ __all__ = ["actuator_lag", "apply_contact_forces", "apply_creep_forces", "apply_
            "assemble_modal", "creep_forces", "creep_wheel_outputs",
            "car_outputs", "car_response", "car_rhs", "contact_forces", "contact_input",
            "contact_wheel_outputs", "deck_outputs", "interface_forces", "lim_forces", "modal_load",
-           "modal_solve", "newmark_history", "newmark_update", "track_input", "wheel_outputs"]
+           "modal_solve", "newmark_history", "newmark_update", "track_input", "wheel_outputs",
+           "modal_solve_from", "window_fits", "window_outputs", "window_park",
+           "window_range"]

@@ -13,16 +13,19 @@ impedance on ``w``, ``w'``, ``w''``); only ``G`` changes with the train position
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
 
-from limenv.sim.stages._linalg import _lu_inplace, _lu_solve, _u
+from limenv.sim.stages._linalg import _dot2, _lu_solve, _u
 
 
 @njit(cache=True, inline="always")
 def assemble_modal(diag_a, T0, T1, T2, G, onb, comp_start, iface_comp, grp, grp_cols,
                    grp_count, grp_cols2, grp_count2, grp_h0, H4, A):
     """The coupled modal matrix ``A`` (n, n) for the interface shapes ``G`` of the
-    coordinates on the bridge (``onb``), then its LU factors in place.
+    coordinates on the bridge (``onb``), then its LU factors in place; from the first mode
+    of ``comp_start`` on (the modes before it, which no coordinate touches, keep their
+    diagonal ``diag_a``: a viaduct's window, ``limenv.bridge.viaduct``; 0 on a bridge).
 
     The coordinates go in groups of four that share their mode range (``grp``, -1 pads a
     group; ``grp_h0`` the group's first mode): per group ``H4`` = T0 G + T1 G' + T2 G''
@@ -31,8 +34,9 @@ def assemble_modal(diag_a, T0, T1, T2, G, onb, comp_start, iface_comp, grp, grp_
     """
     n = diag_a.shape[0]
     n_cars = onb.shape[0]
-    for i in range(n):
-        for j in range(n):
+    j0 = min(min(comp_start[0], comp_start[1]), comp_start[2])  # modes before it: uncoupled
+    for i in range(_u(j0), _u(n)):
+        for j in range(_u(j0), _u(n)):
             A[i, j] = 0.0
         A[i, i] = diag_a[i]
     for c in range(n_cars):
@@ -93,7 +97,7 @@ def assemble_modal(diag_a, T0, T1, T2, G, onb, comp_start, iface_comp, grp, grp_
                 for j in range(_u(h0), _u(n)):
                     A[i, j] += (g0 * H4[0, j] + g1 * H4[1, j]) + (g2 * H4[2, j]
                                                                 + g3 * H4[3, j])
-    _lu_inplace(A, n)
+    _lu_inplace_from(A, j0, n)
 
 
 @njit(cache=True, inline="always")
@@ -123,3 +127,153 @@ def modal_solve(A, diag_a, coupled, q1):
     else:
         for j in range(n):
             q1[j] /= diag_a[j]
+
+
+
+
+@njit(cache=True, inline="always")
+def _lu_inplace_from(A, j0, n):
+    """``_lu_inplace`` of the block ``A[j0:n, j0:n]`` (the same arithmetic for j0 = 0)."""
+    for k in range(j0, n):
+        piv = A[k, k]
+        for i in range(k + 1, n):
+            A[i, k] /= piv
+        for i in range(k + 1, n):
+            lik = A[i, k]
+            if lik != 0.0:
+                for j in range(_u(k + 1), _u(n)):
+                    A[i, j] -= lik * A[k, j]
+
+
+@njit(cache=True, inline="always")
+def modal_solve_from(A, diag_a, coupled, comp_start, q1):
+    """``modal_solve`` with the factors of ``assemble_modal`` from the first mode of
+    ``comp_start`` on, the modes before it on their diagonal ``diag_a`` (the same
+    arithmetic as ``modal_solve`` where that mode is 0)."""
+    n = diag_a.shape[0]
+    if not coupled:
+        for j in range(n):
+            q1[j] /= diag_a[j]
+        return
+    j0 = min(min(comp_start[0], comp_start[1]), comp_start[2])
+    for j in range(j0):
+        q1[j] /= diag_a[j]
+    if j0 == 0:
+        _lu_solve(A, n, q1)
+        return
+    for i in range(j0, n):
+        q1[i] -= _dot2(A, i, q1, j0, i)
+    for i in range(n - 1, j0 - 1, -1):
+        q1[i] = (q1[i] - _dot2(A, i, q1, i + 1, n)) / A[i, i]
+
+
+# The window of a viaduct of per-span modal groups (limenv.bridge.viaduct). The modal vector
+# holds W slots of one span's m modes, slot r the span win_lo + r: every slot's vertical-only
+# modes, slot W-1 first, then every slot's other modes, slot W-1 first (``win_cols[r]``). The
+# spans the train is on are slots 0 .. n_act - 1, so their modes end each block and each track
+# component's coordinates touch a range of modes that ends the vector (``window_range``);
+# the rest of the window is at rest. The spans before win_lo are parked, those from
+# win_lo + W on at rest.
+
+
+@njit(cache=True, inline="always")
+def window_fits(xf, front_off, span_len, win_lo, n_slots):
+    """Whether the span of the train's front coordinate is inside the window."""
+    return (xf + front_off) < (win_lo[0] + n_slots) * span_len
+
+
+@njit(cache=True, inline="always")
+def window_range(xf, front_off, span_len, n_spans, n_slots, nv, win_lo, grp_vert, n,
+                 comp_start, grp_h0):
+    """The first mode of each track component (``comp_start``) and of each coordinate
+    group (``grp_h0``) over the slots of the spans from the window's first to the one of
+    the train's front coordinate; returns the window's start x [m]."""
+    lo = win_lo[0]
+    xc = xf + front_off
+    s_front = int(np.floor(xc / span_len)) if xc >= 0.0 else -1
+    if s_front > n_spans - 1:
+        s_front = n_spans - 1
+    n_act = s_front - lo + 1
+    if n_act < 1:
+        n_act = 1
+    if n_act > n_slots:
+        n_act = n_slots
+    no = n // n_slots - nv
+    comp_start[2] = (n_slots - n_act) * nv
+    comp_start[0] = n_slots * nv + (n_slots - n_act) * no
+    comp_start[1] = comp_start[0]
+    for g in range(grp_h0.shape[0]):
+        grp_h0[g] = comp_start[2] if grp_vert[g] else comp_start[0]
+    return lo * span_len
+
+
+@njit(cache=True, inline="always")
+def window_park(xf, rear_off, span_len, n_spans, cols, t1, win_lo, q, qd, qdd, park_q,
+                park_qd, park_t):
+    """Park every span the train's rearmost coordinate has left (``x > (s + 1) L``, so that
+    the step just taken loaded it no more and its state is one of free vibration): its
+    modes' displacement and velocity go to ``park_q``, ``park_qd`` (time ``park_t``), the
+    other slots move down by one and the last one, the span W further on, starts at rest."""
+    n_slots = cols.shape[0]
+    m = cols.shape[1]
+    lo = win_lo[0]
+    x_rear = xf + rear_off
+    while lo < n_spans and x_rear > (lo + 1) * span_len:
+        for i in range(m):
+            park_q[lo, i] = q[cols[0, i]]
+            park_qd[lo, i] = qd[cols[0, i]]
+        for r in range(n_slots - 1):
+            for i in range(m):
+                j = cols[r, i]
+                k = cols[r + 1, i]
+                q[j] = q[k]
+                qd[j] = qd[k]
+                qdd[j] = qdd[k]
+        for i in range(m):
+            j = cols[n_slots - 1, i]
+            q[j] = 0.0
+            qd[j] = 0.0
+            qdd[j] = 0.0
+        park_t[lo] = t1
+        lo += 1
+    win_lo[0] = lo
+
+
+@njit(cache=True, inline="always")
+def window_outputs(t1, dt, win_lo, cols, mon, R, cdamp, w2, mid, q, qdd, qs, park_q, park_qd,
+                   park_t, row, col_disp, col_acc, col_static):
+    """Midspan outputs of the monitored spans ``mon``: from their slot's modes inside the
+    window (``qs`` the quasi-static modal response of ``deck_outputs``), zero ahead of it
+    (at rest); a parked span's modes advanced to ``t1`` by their free-vibration map ``R``
+    (one step per step since parking), the acceleration from the free equilibrium
+    ``q'' = -c q' - w^2 q``, the quasi-static part zero (no load on it)."""
+    lo = win_lo[0]
+    n_slots = cols.shape[0]
+    m = R.shape[0]
+    for k in range(mon.shape[0]):
+        s = mon[k]
+        if s < lo and park_t[s] < t1 - 0.5 * dt:
+            for i in range(m):
+                a = park_q[s, i]
+                b = park_qd[s, i]
+                park_q[s, i] = R[i, 0, 0] * a + R[i, 0, 1] * b
+                park_qd[s, i] = R[i, 1, 0] * a + R[i, 1, 1] * b
+            park_t[s] = t1
+        for d in range(2):
+            disp = 0.0
+            acc = 0.0
+            static = 0.0
+            if s < lo:
+                for i in range(m):
+                    qi = park_q[s, i]
+                    disp += mid[d, i] * qi
+                    acc += mid[d, i] * (-cdamp[i] * park_qd[s, i] - w2[i] * qi)
+            elif s < lo + n_slots:
+                for i in range(m):
+                    j = cols[s - lo, i]
+                    disp += mid[d, i] * q[j]
+                    acc += mid[d, i] * qdd[j]
+                    static += mid[d, i] * qs[j] / w2[i]
+            row[col_disp + 2 * k + d] = disp
+            row[col_acc + 2 * k + d] = acc
+            row[col_static + 2 * k + d] = static

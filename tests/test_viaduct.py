@@ -1,0 +1,166 @@
+"""Long viaducts of per-span modal groups integrated in a window (limenv.bridge.viaduct).
+
+Oracles: the same viaduct integrated at every span at every step (``window=False``); the
+integrator's free-vibration map against the Newmark step and against the exact damped
+oscillator; the whole frame of ten spans (piers coupling the spans) for the localisation;
+Yang and Yau's resonance speeds of a simple span under a train of equal cars.
+"""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from limenv.bridge import BridgeConfig, build_bridge
+from limenv.bridge.viaduct import (
+    ViaductModel,
+    free_map,
+    map_power,
+    parked_state,
+    span_states,
+    window_slots,
+)
+from limenv.sim import Scenario, Simulator
+
+MODES = 13  # per span: the paper's 40 modes over its 3 spans
+
+
+def viaduct(n_spans: int, **kw) -> BridgeConfig:
+    return BridgeConfig(n_spans=n_spans, modal_basis="span", n_modes=MODES, **kw)
+
+
+def passage(cfg: BridgeConfig, **kw):
+    sim = Simulator(Scenario(bridge=cfg, contact="rigid", **kw))
+    return sim, sim.run(seed=1)
+
+
+def test_window_matches_full_integration():
+    """Ten spans: the window (3-4 spans integrated) against every span integrated at every
+    step. The two solve the same equations; they differ only by round-off: positions taken
+    from the window's start (1e-16 relative in x), the zero couplings of the spans at rest
+    left out of the sums, and a parked span carried by the closed-form power of its
+    free-vibration map instead of step by step (k steps: about k * 1e-16). A lost coupling
+    or a wrong parked state would show at 1e-3 or more; the tolerance is 1e-9 of each
+    signal's largest value."""
+    cfg = viaduct(10)
+    sim_w, res_w = passage(cfg)
+    sim_f, res_f = passage(replace(cfg, window=False))
+    assert sim_w.batch.shared.win_slots == 4 and sim_f.batch.shared.win_slots == 10
+    a, b = np.asarray(res_w.rows), np.asarray(res_f.rows)
+    assert a.shape == b.shape
+    lay = sim_w.batch.layout
+    deck = b[:, lay.deck_disp:lay.deck_disp + 20]
+    assert np.abs(deck[:, 1::2]).max(axis=0).min() > 1e-3  # every span deflects (m)
+    scale = np.abs(b).max(axis=0)
+    assert np.all(np.abs(a - b) <= 1e-9 * scale + 1e-300)
+    # the spans' final states: the parked ones in closed form from their parking
+    qw, qdw = span_states(sim_w.batch.shared, sim_w.batch.state)
+    qf, qdf = span_states(sim_f.batch.shared, sim_f.batch.state)
+    assert int(sim_w.batch.state.win_lo[0, 0]) == 10  # all parked at the end
+    np.testing.assert_allclose(qw, qf, rtol=0, atol=1e-9 * np.abs(qf).max())
+    np.testing.assert_allclose(qdw, qdf, rtol=0, atol=1e-9 * np.abs(qdf).max())
+
+
+def test_free_map_is_the_newmark_step_and_decays_like_the_oscillator():
+    omega = np.array([2 * np.pi * 3.16, 2 * np.pi * 45.0])
+    zeta = 0.02
+    cdamp = 2 * zeta * omega
+    dt = 1e-3
+    R = free_map(omega, cdamp, dt)
+    rng = np.random.default_rng(3)
+    q, qd = rng.normal(size=(2, 2))
+    # one average-acceleration step of q'' + c q' + w^2 q = 0 from an equilibrium state
+    a0, a1, a2 = 4 / dt**2, 2 / dt, 4 / dt
+    qdd = -cdamp * qd - omega**2 * q
+    hv, ha = -a1 * q - qd, -a0 * q - a2 * qd - qdd
+    q1 = (-ha - cdamp * hv) / (a0 + a1 * cdamp + omega**2)
+    qd1 = a1 * (q1 - q) - qd
+    got = parked_state(q, qd, R, 1)
+    np.testing.assert_allclose(got[0], q1, rtol=1e-12)
+    np.testing.assert_allclose(got[1], qd1, rtol=1e-12)
+    # the closed-form power against repeated steps
+    k = 2500
+    step = np.stack([q, qd], axis=1)
+    for _ in range(k):
+        step = np.einsum("nij,nj->ni", R, step)
+    np.testing.assert_allclose(np.stack(parked_state(q, qd, R, k), axis=1), step,
+                               rtol=1e-10, atol=1e-12 * np.abs(step).max())
+    np.testing.assert_allclose(map_power(R, 7), np.array([np.linalg.matrix_power(r, 7)
+                                                          for r in R]), rtol=1e-12)
+    # and the exact decay of the damped oscillator to the scheme's O((w dt)^2) phase error
+    t = k * dt
+    wd = omega * np.sqrt(1 - zeta**2)
+    env = np.exp(-zeta * omega * t)
+    exact = env * (q * np.cos(wd * t) + (qd + zeta * omega * q) / wd * np.sin(wd * t))
+    amp = np.hypot(q, (qd + zeta * omega * q) / wd) * env
+    err = np.abs(parked_state(q, qd, R, k)[0] - exact) / amp
+    assert np.all(err <= 1.5 * omega**3 * dt**2 * t / 12)  # phase lag w^3 dt^2 t / 12
+
+
+def test_window_size_and_memory_grow_with_the_spans_only():
+    """The compiled step's arrays: the shape table and the modal vector hold the window,
+    whatever the spans; the parked states one row per span; the outputs' width the
+    monitored spans."""
+    sizes = {}
+    for n in (30, 100):
+        sim = Simulator(Scenario(bridge=viaduct(n, monitor_spans=(1, n)), contact="rigid"))
+        sh, st = sim.batch.shared, sim.batch.state
+        sizes[n] = (sh.shape.shape, sh.diag_a.shape, st.park_q.shape, sim.batch.layout.width,
+                    sum(a.nbytes for a in (*sh, *st) if isinstance(a, np.ndarray)))
+    assert sizes[30][0] == sizes[100][0] and sizes[30][1] == sizes[100][1]
+    assert sizes[30][2][1] == 30 and sizes[100][2][1] == 100
+    assert sizes[30][3] == sizes[100][3]
+    per_span = (sizes[100][4] - sizes[30][4]) / 70
+    assert per_span < 2_000  # bytes per span: two rows of the parked state and its time
+
+
+def test_window_slots_cover_the_train():
+    # a 70 m train on 29.9 m spans touches up to 4 spans; the window also holds the next one
+    # the front reaches within a step
+    assert window_slots(29.9, 70.0, 0.02, 100) == 4
+    assert window_slots(29.9, 59.79, 0.02, 100) == 3
+    assert window_slots(29.9, 70.0, 0.02, 3) == 3
+
+
+def test_viaduct_model_and_refusals():
+    model = build_bridge(viaduct(12))
+    assert isinstance(model, ViaductModel)
+    assert model.length == pytest.approx(12 * 29.9)
+    assert model.unit.n_spans == 1 and model.n_modes == MODES
+    f = model.unit.frequencies_hz
+    labels = model.unit.mode_labels
+    assert f[labels.index("vertical")] == pytest.approx(3.16, rel=1e-6)  # calibrated span
+    assert f[labels.index("lateral")] == pytest.approx(3.05, rel=1e-6)
+    with pytest.raises(ValueError, match="modal_basis"):
+        BridgeConfig(modal_basis="global")
+    with pytest.raises(ValueError, match="monitor_spans"):
+        viaduct(5, monitor_spans=(0, 2))
+    with pytest.raises(ValueError, match="monitor_spans"):
+        BridgeConfig(monitor_spans=(1,))
+    with pytest.raises(ValueError, match="n_modes"):
+        build_bridge(BridgeConfig(n_spans=4, modal_basis="span", n_modes=120))
+
+
+@pytest.mark.slow
+def test_localisation_against_the_whole_frame():
+    """Ten spans: the per-span groups (each span on half piers) against the frame of the
+    ten spans on their piers with the same girder and piers and the same modes per span
+    (130 modes). Kept: the vertical response, whose coupling through the piers (their axial
+    stiffness) is weak; the midspan deflection within 2 %. The lateral deflection differs
+    more: the frame's spans sway the shared pier tops out of phase too (a band of lateral
+    modes above the in-phase one the groups keep), bounded here at 25 %."""
+    cfg = viaduct(10, monitor_spans=tuple(range(1, 11)))
+    unit = build_bridge(cfg).unit
+    frame = BridgeConfig(n_spans=10, n_modes=10 * MODES, calibrate=False,
+                         girder_elastic_modulus=unit.calibration["girder_elastic_modulus_Pa"],
+                         pier=replace(cfg.pier, width=unit.calibration["pier_width_m"]))
+    fm = build_bridge(frame)
+    fv = fm.frequencies_hz[np.array(fm.mode_labels) == "vertical"][:10]
+    assert np.all(np.abs(fv / 3.16 - 1) < 0.01)  # the band of first vertical modes
+    _, rs = passage(cfg)
+    _, rf = passage(frame)
+    ds = np.abs(rs.signals["deck_disp"]).max(axis=0)  # (span, direction)
+    df = np.abs(rf.signals["deck_disp"]).max(axis=0)
+    mid = slice(1, 9)  # the inner spans (the end spans sit on an abutment in the frame)
+    np.testing.assert_allclose(ds[mid, 1], df[mid, 1], rtol=0.02)
+    np.testing.assert_allclose(ds[mid, 0], df[mid, 0], rtol=0.25)
