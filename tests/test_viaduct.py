@@ -164,3 +164,20 @@ def test_localisation_against_the_whole_frame():
     mid = slice(1, 9)  # the inner spans (the end spans sit on an abutment in the frame)
     np.testing.assert_allclose(ds[mid, 1], df[mid, 1], rtol=0.02)
     np.testing.assert_allclose(ds[mid, 0], df[mid, 0], rtol=0.25)
+
+
+@pytest.mark.slow
+def test_resonance_speeds_of_a_30_span_viaduct():
+    """Speed scans of the paper train around Yang and Yau's resonance speeds f1 d / k of
+    k = 1, 2, 3 (209, 105, 70 km/h) over 30 spans of two car lengths (the cancellation
+    factor |cos(pi k L / d)| is 1 at each): the peaks of the largest midspan acceleration
+    of span 28 within 2 %."""
+    from limenv.bridge.resonance import peak_speed, resonance_scan, resonance_speeds
+
+    d = Scenario().vehicle.length
+    cfg = BridgeConfig(n_spans=30, span_length=2 * d, modal_basis="span", n_modes=3,
+                       monitor_spans=(28,))
+    for v in resonance_speeds(cfg.target_vertical_hz, d):
+        speeds = 3.6 * v * (1.0 + np.linspace(-0.06, 0.06, 7))
+        acc = resonance_scan(cfg, speeds)
+        assert abs(peak_speed(speeds, acc) / (3.6 * v) - 1.0) < 0.02

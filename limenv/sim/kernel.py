@@ -368,7 +368,8 @@ def advance_passage(m, p, st, ws, contact, b, currents, act_cmd, n_sub, out, lay
         xf = P.x_front0 + v * t1
         x_win = 0.0
         if windowed:
-            if not window_fits(xf, m.win_front, m.win_span_len, win_lo, m.win_slots):
+            if not window_fits(xf, m.win_front, m.win_span_len, m.win_n_spans, win_lo,
+                               m.win_slots):
                 status_all[b] = STATUS_WINDOW
                 return step
             x_win = window_range(xf, m.win_front, m.win_span_len, m.win_n_spans, m.win_slots,
@@ -419,9 +420,6 @@ def advance_passage(m, p, st, ws, contact, b, currents, act_cmd, n_sub, out, lay
 
         finite = newmark_update(W.q1, W.u1, a0, a1, a2, S.q, S.qd, S.qdd, S.u, S.ud, S.udd)
         t_all[b] = t1
-        if windowed and m.win_park:
-            window_park(xf, m.win_rear, m.win_span_len, m.win_n_spans, m.win_cols, t1, win_lo,
-                        S.q, S.qd, S.qdd, S.park_q, S.park_qd, S.park_t)
 
         row[lay.t] = t1
         row[lay.x_front] = xf
@@ -439,6 +437,9 @@ def advance_passage(m, p, st, ws, contact, b, currents, act_cmd, n_sub, out, lay
         contact_outputs(cs, cp, cst, cw, S.u, W.fk, m.ws_iface, m.half_spacing, P.P_static, row,
                         lay)
         row[lay.lim_iters] = iters
+        if windowed and m.win_park:  # after the outputs, which read the slots as G has them
+            window_park(xf, m.win_rear, m.win_span_len, m.win_n_spans, m.win_cols, t1, win_lo,
+                        S.q, S.qd, S.qdd, S.park_q, S.park_qd, S.park_t)
 
         status = STATUS_OK if finite else STATUS_NONFINITE
         if collide:

@@ -176,10 +176,18 @@ def modal_solve_from(A, diag_a, coupled, comp_start, q1):
 # win_lo + W on at rest.
 
 
+# positions this close to the next span count as on it (the step's element lookup may round
+# them there): the window then holds one slot more, at rest
+WINDOW_EDGE = 1e-9  # [m]
+
+
 @njit(cache=True, inline="always")
-def window_fits(xf, front_off, span_len, win_lo, n_slots):
-    """Whether the span of the train's front coordinate is inside the window."""
-    return (xf + front_off) < (win_lo[0] + n_slots) * span_len
+def window_fits(xf, front_off, span_len, n_spans, win_lo, n_slots):
+    """Whether the span of the train's front coordinate (the last one past the viaduct's
+    end) is inside the window."""
+    lo = win_lo[0]
+    return ((xf - lo * span_len) + front_off + WINDOW_EDGE < n_slots * span_len
+            or n_spans - lo <= n_slots)
 
 
 @njit(cache=True, inline="always")
@@ -189,11 +197,10 @@ def window_range(xf, front_off, span_len, n_spans, n_slots, nv, win_lo, grp_vert
     group (``grp_h0``) over the slots of the spans from the window's first to the one of
     the train's front coordinate; returns the window's start x [m]."""
     lo = win_lo[0]
-    xc = xf + front_off
-    s_front = int(np.floor(xc / span_len)) if xc >= 0.0 else -1
-    if s_front > n_spans - 1:
-        s_front = n_spans - 1
-    n_act = s_front - lo + 1
+    xc = (xf - lo * span_len) + front_off + WINDOW_EDGE
+    n_act = int(np.floor(xc / span_len)) + 1 if xc >= 0.0 else 1
+    if n_act > n_spans - lo:
+        n_act = n_spans - lo
     if n_act < 1:
         n_act = 1
     if n_act > n_slots:
