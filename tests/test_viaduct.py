@@ -115,10 +115,11 @@ def test_window_size_and_memory_grow_with_the_spans_only():
 
 
 def test_window_slots_cover_the_train():
-    # a 70 m train on 29.9 m spans touches up to 4 spans; the window also holds the next one
-    # the front reaches within a step
+    # the rearmost coordinate's span (parked once it is left) to the front's one step later:
+    # a 70 m train on 29.9 m spans touches up to 4 spans
     assert window_slots(29.9, 70.0, 0.02, 100) == 4
-    assert window_slots(29.9, 59.79, 0.02, 100) == 3
+    assert window_slots(29.9, 59.7, 0.02, 100) == 3  # front < rear + 2 L after a step
+    assert window_slots(29.9, 59.79, 0.02, 100) == 4  # ... not so
     assert window_slots(29.9, 70.0, 0.02, 3) == 3
 
 
