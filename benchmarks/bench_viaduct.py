@@ -7,9 +7,9 @@ its thread (``time.thread_time``) per physics step while the whole paper train (
 70 km/h, rigid contact) is on the deck: from the rear axle on the first span for at most
 ``--max-steps`` steps. This tree runs the per-span modal groups (``modal_basis='span'``,
 13 modes per span: the paper's 40 over its 3 spans; the first and last span monitored) and
-the paper's frame (40 modes, 3 spans); the other tree the frame with 40 modes (the
-issue's figures) and with 40/3 modes per span where its eigenproblem stays small (3 and
-10 spans). Results are printed and written to ``logs/bench_viaduct.json``.
+the paper's frame (40 modes, 3 spans); the other tree the frame with 40 modes on 3 and 10
+spans (the figures of the issue) and with 40/3 modes per span on 10 (its dense eigenproblem
+of all the frame's DOF grows as the cube of the spans: 30 and 100 spans are not built). Results are printed and written to ``logs/bench_viaduct.json``.
 """
 
 from __future__ import annotations
@@ -27,14 +27,17 @@ ROOT = Path(__file__).resolve().parents[1]
 
 CHILD = r"""
 import json, sys, time
-from limenv.bridge import BridgeConfig
+from dataclasses import replace
+from limenv.bridge import BridgeConfig, with_calibration
 from limenv.sim import Scenario, Simulator
 cases, repeats, max_steps = json.loads(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3])
 out = {}
 for case in cases:
     n, modes, basis = case["n_spans"], case["n_modes"], case["basis"]
-    kw = {} if basis == "frame" else dict(modal_basis="span", monitor_spans=(1, n))
-    cfg = BridgeConfig(n_spans=n, n_modes=modes, **kw)
+    if basis == "frame":  # the paper's calibration: more spans' frames miss its targets
+        cfg = replace(with_calibration(BridgeConfig()), n_spans=n, n_modes=modes)
+    else:
+        cfg = BridgeConfig(n_spans=n, n_modes=modes, modal_basis="span", monitor_spans=(1, n))
     sim = Simulator(Scenario(bridge=cfg, contact="rigid"))
     sc = sim.scenario
     dx = sc.speed * sc.dt
@@ -55,15 +58,16 @@ print(json.dumps(out))
 THIS = [dict(label=f"span {n}", n_spans=n, n_modes=13, basis="span") for n in (3, 10, 30, 100)]
 THIS.append(dict(label="frame 3 (paper)", n_spans=3, n_modes=40, basis="frame"))
 OTHER = [dict(label=f"frame {n}, 40 modes", n_spans=n, n_modes=40, basis="frame")
-         for n in (3, 10, 30)]
+         for n in (3, 10)]
 OTHER += [dict(label="frame 10, 133 modes", n_spans=10, n_modes=133, basis="frame")]
 
 
 def run_tree(tree: Path, cases: list, repeats: int, max_steps: int) -> dict:
     env = dict(os.environ, PYTHONPATH=str(tree), OPENBLAS_NUM_THREADS="1")
     done = subprocess.run([sys.executable, "-c", CHILD, json.dumps(cases), str(repeats),
-                           str(max_steps)], cwd=tree, env=env, check=True,
-                          capture_output=True, text=True)
+                           str(max_steps)], cwd=tree, env=env, capture_output=True, text=True)
+    if done.returncode:
+        raise RuntimeError(f"{tree}: {done.stderr.strip()[-2000:]}")
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 

@@ -2,7 +2,7 @@
 
 ``python docs/viaduct_resonance.py [--points 41] [--out docs/viaduct_resonance.png]``
 
-A speed scan of the paper train (4 cars of d = 18.37 m, rigid contact, perfect track) over
+A speed scan of a train of ten paper cars (d = 18.37 m, tare, rigid contact, perfect track) over
 30 simply supported spans of per-span modal groups (``modal_basis='span'``, the first
 vertical and lateral modes, 3.16 and 3.05 Hz). The span is two car lengths, 36.74 m
 instead of the paper's 29.9 m: Yang and Yau's cancellation factor ``|cos(pi k L / d)|`` is
@@ -45,14 +45,14 @@ def main(argv=None) -> int:
 
     cfg = viaduct()
     speeds = np.linspace(55.0, 240.0, args.points)
-    acc = resonance_scan(cfg, speeds)
+    acc = resonance_scan(cfg, speeds, n_cars=10)
     v_k = 3.6 * resonance_speeds(cfg.target_vertical_hz, CAR_LENGTH)
     found = {}
     for k, v in enumerate(v_k, start=1):
         near = np.abs(speeds / v - 1.0) <= 0.12
         found[k] = peak_speed(speeds[near], acc[near])
     fig, ax = plt.subplots(figsize=(7, 3.6))
-    ax.plot(speeds, acc, "o-", ms=3, label="30-span viaduct, span 28")
+    ax.plot(speeds, acc, "o-", ms=3, label="30-span viaduct, span 28, 10 cars")
     for k, v in enumerate(v_k, start=1):
         ax.axvline(v, color="0.6", ls="--", lw=0.8)
         ax.text(v, acc.max() * 1.02, f"k={k}", ha="center", fontsize=8)

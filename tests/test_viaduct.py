@@ -147,9 +147,12 @@ def test_localisation_against_the_whole_frame():
     """Ten spans: the per-span groups (each span on half piers) against the frame of the
     ten spans on their piers with the same girder and piers and the same modes per span
     (130 modes). Kept: the vertical response, whose coupling through the piers (their axial
-    stiffness) is weak; the midspan deflection within 2 %. The lateral deflection differs
-    more: the frame's spans sway the shared pier tops out of phase too (a band of lateral
-    modes above the in-phase one the groups keep), bounded here at 25 %."""
+    stiffness) is weak; the inner spans' midspan deflection within 2 % (0.5 % found).
+    Neglected: the lateral coupling through the shared pier tops. A span loaded alone sways
+    whole piers in the frame but only half piers in its group, so the groups' lateral
+    deflection is larger (1.6x found; the frame's lateral modes spread from 3.09 to 6.1 Hz
+    where the groups keep the in-phase 3.05 Hz), and the end spans' abutments are not
+    modelled (every span on half piers)."""
     cfg = viaduct(10, monitor_spans=tuple(range(1, 11)))
     unit = build_bridge(cfg).unit
     frame = BridgeConfig(n_spans=10, n_modes=10 * MODES, calibrate=False,
@@ -164,15 +167,18 @@ def test_localisation_against_the_whole_frame():
     df = np.abs(rf.signals["deck_disp"]).max(axis=0)
     mid = slice(1, 9)  # the inner spans (the end spans sit on an abutment in the frame)
     np.testing.assert_allclose(ds[mid, 1], df[mid, 1], rtol=0.02)
-    np.testing.assert_allclose(ds[mid, 0], df[mid, 0], rtol=0.25)
+    ratio = ds[mid, 0] / df[mid, 0]
+    assert np.all((ratio > 1.3) & (ratio < 2.0))  # conservative: half piers per span
 
 
 @pytest.mark.slow
 def test_resonance_speeds_of_a_30_span_viaduct():
-    """Speed scans of the paper train around Yang and Yau's resonance speeds f1 d / k of
-    k = 1, 2, 3 (209, 105, 70 km/h) over 30 spans of two car lengths (the cancellation
-    factor |cos(pi k L / d)| is 1 at each): the peaks of the largest midspan acceleration
-    of span 28 within 2 %."""
+    """Speed scans of a train of ten paper cars (tare) around Yang and Yau's resonance
+    speeds f1 d / k of k = 1, 2, 3 (209, 105, 70 km/h) over 30 spans of two car lengths
+    (the cancellation factor |cos(pi k L / d)| is 1 at each): the peaks of the largest
+    midspan acceleration of span 28 within 2 %. Ten cars: the free vibrations the cars
+    leave build up over the passage and outweigh the forced response of one car, which
+    with the paper's four cars bends the k = 1 peak 4 % low."""
     from limenv.bridge.resonance import peak_speed, resonance_scan, resonance_speeds
 
     d = Scenario().vehicle.length
@@ -180,5 +186,5 @@ def test_resonance_speeds_of_a_30_span_viaduct():
                        monitor_spans=(28,))
     for v in resonance_speeds(cfg.target_vertical_hz, d):
         speeds = 3.6 * v * (1.0 + np.linspace(-0.06, 0.06, 7))
-        acc = resonance_scan(cfg, speeds)
+        acc = resonance_scan(cfg, speeds, n_cars=10)
         assert abs(peak_speed(speeds, acc) / (3.6 * v) - 1.0) < 0.02

@@ -26,17 +26,19 @@ def resonance_speeds(f1_hz: float, car_length: float, orders=(1, 2, 3)) -> np.nd
     return np.array([f1_hz * car_length / integer("order", k, 1) for k in orders])
 
 
-def resonance_scan(bridge, speeds_kmh, *, n_cars: int = 4, contact: str = "rigid",
-                   dt: float = 1e-3) -> np.ndarray:
+def resonance_scan(bridge, speeds_kmh, *, n_cars: int = 4, load: str = "AW0",
+                   contact: str = "rigid", dt: float = 1e-3) -> np.ndarray:
     """Largest vertical midspan acceleration [m/s^2] of the bridge's monitored spans (the
-    largest over them) in a passage at each speed [km/h], on a perfect track."""
+    largest over them) in a passage at each speed [km/h], on a perfect track; the tare
+    load case by default (the closed form is one of moving forces: the cars' mass on the
+    deck lowers the span's frequency, by about 4 % at k = 1 with the crush load AW2)."""
     from limenv.sim import Scenario, Simulator
     from limenv.sim.outputs import label_index
 
     vert = label_index("direction", "vertical")
     out = []
     for v in speeds_kmh:
-        sim = Simulator(Scenario(bridge=bridge, speed_kmh=float(v), n_cars=n_cars,
+        sim = Simulator(Scenario(bridge=bridge, speed_kmh=float(v), n_cars=n_cars, load=load,
                                  contact=contact, dt=dt, irregularity="none"))
         res = sim.run(seed=0)
         out.append(float(np.abs(res.signals["deck_acc"][..., vert]).max()))
