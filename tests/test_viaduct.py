@@ -188,3 +188,18 @@ def test_resonance_speeds_of_a_30_span_viaduct():
         speeds = 3.6 * v * (1.0 + np.linspace(-0.06, 0.06, 7))
         acc = resonance_scan(cfg, speeds, n_cars=10)
         assert abs(peak_speed(speeds, acc) / (3.6 * v) - 1.0) < 0.02
+
+
+def test_a_window_too_short_stops_the_passage():
+    """A window that cannot hold the train (two slots for a train over four spans, forced
+    here) stops the passage with its status before the front axle leaves it."""
+    from limenv.sim import kernel
+
+    sim = Simulator(Scenario(bridge=viaduct(10), contact="rigid"))
+    batch = sim.batch
+    batch.solver = batch.solver._replace(shared=batch.shared._replace(win_slots=2))
+    sim.reset(1)
+    view = sim.step(20000)
+    assert view.status == kernel.STATUS_WINDOW
+    assert 0 < view.rows.shape[0] < 20000
+    assert view.rows[-1, batch.layout.x_front] < 2 * 29.9 <= view.rows[-1, batch.layout.x_front] + 0.03

@@ -13,7 +13,7 @@ import numpy as np
 
 from limenv.bridge.model import track_coupling
 from limenv.bridge.viaduct import ViaductModel, kernel_window, no_window
-from limenv.sim.config import LIM_TOL
+from limenv.sim.config import LIM_TOL, MAX_SPEED_KMH
 from limenv.sim.contacts import ContactModel
 from limenv.sim.kernel import KernelState, PassageModel, SharedModel, Workspace, make_workspace
 
@@ -200,8 +200,8 @@ def build_kernel_model(
         iface = np.asarray(cars[0].iface_offset, dtype=float)
         offs = np.asarray(car_offsets, dtype=float)
         modal = kernel_window(bridge, keep, comp_start, float(offs.min() + iface.min()),
-                              float(offs.max() + iface.max()), float(max(speeds)) * dt, dt,
-                              nm.a0, nm.a1)
+                              float(offs.max() + iface.max()), MAX_SPEED_KMH / 3.6 * dt,
+                              dt, nm.a0, nm.a1)
         comp_start = modal["comp_start"]
     per = [condense_car(car, nm, v, contact) for car, v in zip(cars, speeds, strict=True)]
     stacked = {k: np.ascontiguousarray(np.stack([p[k] for p in per])) for k in per[0]

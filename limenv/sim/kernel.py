@@ -370,8 +370,7 @@ def advance_passage(m, p, st, ws, contact, b, currents, act_cmd, n_sub, out, lay
         if windowed:
             if not window_fits(xf, m.win_front, m.win_span_len, m.win_n_spans, win_lo,
                                m.win_slots):
-                status_all[b] = STATUS_WINDOW
-                return step
+                break
             x_win = window_range(xf, m.win_front, m.win_span_len, m.win_n_spans, m.win_slots,
                                  m.win_nv, win_lo, m.win_gvert, m.diag_a.shape[0], cstart, gh0)
 
@@ -449,7 +448,19 @@ def advance_passage(m, p, st, ws, contact, b, currents, act_cmd, n_sub, out, lay
         status_all[b] = status
         if status != STATUS_OK:
             return step + 1
-    return n_sub
+    else:
+        return n_sub
+    # the loop left early: the train reached a span beyond the viaduct's window
+    status_all[b] = STATUS_WINDOW
+    return step
+
+
+@njit(cache=True, nogil=True)
+def _window_status(status, done, n_steps, b):
+    """A passage that stopped early with its status still OK stopped at the end of its
+    viaduct's window (``advance_passage``): give it that status."""
+    if done[b] < n_steps[b] and status[b] == STATUS_OK:
+        status[b] = STATUS_WINDOW
 
 
 @njit(cache=True, nogil=True)
@@ -468,6 +479,7 @@ def step_batch(m, p, st, ws, lay, cs, cp, cst, cw, currents, act_cmd, n_steps, o
     for b in range(st.q.shape[0]):
         done[b] = advance_passage(m, p, st, ws, (cs, cp, cst, cw), b, currents[b], act_cmd[b],
                                   n_steps[b], out[b], lay)
+        _window_status(st.status, done, n_steps, b)
 
 
 # numba's parallel loops take tuples only as the function's own arguments, so the entry
@@ -479,3 +491,4 @@ def step_batch_parallel(m, p, st, ws, lay, cs, cp, cst, cw, currents, act_cmd, n
     for b in prange(st.q.shape[0]):
         done[b] = advance_passage(m, p, st, ws, (cs, cp, cst, cw), b, currents[b], act_cmd[b],
                                   n_steps[b], out[b], lay)
+        _window_status(st.status, done, n_steps, b)
