@@ -370,7 +370,10 @@ def advance_passage(m, p, st, ws, contact, b, currents, act_cmd, n_sub, out, lay
         if windowed:
             if not window_fits(xf, m.win_front, m.win_span_len, m.win_n_spans, win_lo,
                                m.win_slots):
-                break
+                # the train reached a span beyond the window: the entry points give the
+                # passage STATUS_WINDOW (``_window_status``; a status written here before
+                # returning is lost in numba 0.68)
+                return step
             x_win = window_range(xf, m.win_front, m.win_span_len, m.win_n_spans, m.win_slots,
                                  m.win_nv, win_lo, m.win_gvert, m.diag_a.shape[0], cstart, gh0)
 
@@ -448,11 +451,7 @@ def advance_passage(m, p, st, ws, contact, b, currents, act_cmd, n_sub, out, lay
         status_all[b] = status
         if status != STATUS_OK:
             return step + 1
-    else:
-        return n_sub
-    # the loop left early: the train reached a span beyond the viaduct's window
-    status_all[b] = STATUS_WINDOW
-    return step
+    return n_sub
 
 
 @njit(cache=True, nogil=True)
