@@ -12,6 +12,7 @@ from limenv import validation as v
 from limenv.bridge import BridgeConfig
 from limenv.bridge.source import resolve_bridge
 from limenv.track import MeasuredProfile
+from limenv.track.alignment import MAX_CANT, MIN_RADIUS, Alignment, resolve_alignment, single_curve
 from limenv.track.shortwave import CONTACT_PATCH_LENGTH, SHORT_WAVE_NAMES, get_short_wave
 from limenv.track.source import resolve_irregularity
 from limenv.vehicle import LOAD_CASES, VehicleConfig
@@ -81,6 +82,21 @@ def check_run_length(name: str, value) -> float:
 def check_dt(name: str, value) -> float:
     """A physics time step in [1e-6, 0.01] s."""
     return v.in_range(name, value, MIN_DT, MAX_DT)
+
+
+def check_curve_radius(name: str, value) -> float:
+    """A curve radius: inf (straight track) or |R| >= 50 m, positive to the left."""
+    x = v._real(value)
+    r = math.inf if x is not None and float(x) == math.inf else v._finite(name, value)
+    if not math.isinf(r) and abs(r) < MIN_RADIUS:
+        raise ValueError(f"{name} must be inf (straight track) or a radius with |R| >= "
+                         f"{MIN_RADIUS:g} m (positive: left-hand curve), got {value!r}")
+    return float(r)
+
+
+def check_cant_mm(name: str, value) -> float:
+    """A cant on the outer rail in [0, 200] mm."""
+    return v.in_range(name, value, 0.0, 1e3 * MAX_CANT)
 
 
 def _flag(name: str, value) -> bool:
@@ -268,6 +284,19 @@ class Scenario:
         _instance_of(VehicleConfig), "config", "",
         "the car (VehicleConfig; its LIM model vehicle.lim is shared by a batch)"),
         factory=VehicleConfig)
+    curve_radius: float = _field(FieldSpec(
+        check_curve_radius, "number", _M, "radius of one curve over the bridge, positive "
+        f"left-hand, |R| >= {MIN_RADIUS:g} (inf: straight track; limenv.track.alignment)",
+        shared=True), math.inf)
+    cant: float = _field(FieldSpec(
+        check_cant_mm, "number", "mm", f"cant of that curve on its outer rail, 0-"
+        f"{1e3 * MAX_CANT:g}", shared=True), 0.0)
+    transition: float = _field(FieldSpec(
+        check_run_length, "number", _M, "clothoid transitions of that curve before and after "
+        "the bridge (curvature and cant ramped linearly; at most run_in)", shared=True), 0.0)
+    alignment: Alignment | None = _field(FieldSpec(
+        resolve_alignment, "name", "", "alignment CSV of station [m], curvature [1/m], cant "
+        "[m] (limenv.track.alignment), in place of curve_radius", shared=True), None)
 
     def __post_init__(self) -> None:
         # numpy scalars, Fractions, lists -> plain values; a profile path is read once,
@@ -287,6 +316,48 @@ class Scenario:
         self._validate_short_waves()
         if self.profile is not None:
             self._check_profile_coverage()
+        self._validate_curve()
+
+    def _validate_curve(self) -> None:
+        straight = math.isinf(self.curve_radius)
+        if self.alignment is not None and not (straight and self.cant == 0.0
+                                               and self.transition == 0.0):
+            raise ValueError("alignment gives the whole track geometry: leave curve_radius "
+                             "(inf), cant (0) and transition (0) unset with it")
+        if straight and (self.cant != 0.0 or self.transition != 0.0):
+            raise ValueError(f"cant ({self.cant:g} mm) and transition ({self.transition:g} m) "
+                             "belong to a curve: set curve_radius too")
+        if not straight and self.transition > self.run_in:
+            raise ValueError(f"transition = {self.transition:g} m must be at most run_in = "
+                             f"{self.run_in:g} m: the train starts on the tangent")
+        if self.alignment is not None:
+            lo, hi = self.alignment_range()
+            a = self.alignment
+            if a.x_start > lo or a.x_end < hi:
+                raise ValueError(f"alignment {a.source} covers [{a.x_start:g}, {a.x_end:g}] m,"
+                                 f" but this passage needs [{lo:g}, {hi:g}] m (x = 0 at the "
+                                 "first abutment)")
+
+    def alignment_range(self) -> tuple[float, float]:
+        """The stretch of track [m] an alignment must cover: every body of the train from
+        the start to the end of the passage, with 10 m to spare at either end."""
+        bridge_length = self.bridge.n_spans * self.bridge.span_length
+        span = self.axle_span()
+        return -self.run_in - span - 10.0, bridge_length + span + self.run_out + 10.0
+
+    @property
+    def track_alignment(self) -> Alignment | None:
+        """The alignment the passage runs on (``alignment``, or the one curve of
+        ``curve_radius`` with its arc over the bridge and its transitions either side), or
+        None on straight track."""
+        if self.alignment is not None:
+            return None if self.alignment.is_straight else self.alignment
+        if math.isinf(self.curve_radius):
+            return None
+        lo, hi = self.alignment_range()
+        bridge_length = self.bridge.n_spans * self.bridge.span_length
+        return single_curve(self.curve_radius, 1e-3 * self.cant, self.transition, 0.0,
+                            bridge_length, lo - 1.0, hi + 1.0)
 
     def _validate_short_waves(self) -> None:
         short = get_short_wave(self.short_wave)
