@@ -14,6 +14,7 @@ import numpy as np
 from limenv.bridge.model import track_coupling
 from limenv.sim.config import LIM_TOL
 from limenv.sim.contacts import ContactModel
+from limenv.sim.curve import CurveGrid, curve_table
 from limenv.sim.kernel import KernelState, PassageModel, SharedModel, Workspace, make_workspace
 
 
@@ -170,6 +171,8 @@ def build_kernel_model(
     lim_tol: float = LIM_TOL,
     lim_maxit: int = 20,
     plate_follows_track: bool = True,
+    curve: CurveGrid | None = None,
+    vehicles: Sequence | None = None,
 ) -> tuple[SharedModel, PassageModel, np.ndarray, tuple]:
     """Kernel arrays for a batch of simulations (one entry per simulation in ``cars``,
     ``speeds``, ``x_front0``, ``irr_tables``) on the wheel-rail ``contact``. Returns what
@@ -180,6 +183,10 @@ def build_kernel_model(
     it shares the track's vertical profile and cross-level; without it the plate moves with
     the deck only (paper Eq. 2 read literally) and the whole rail irregularity enters the
     magnetic gap.
+
+    ``curve``: the alignment and its grid of car-centre positions (``limenv.sim.curve``),
+    with the ``vehicles`` (``VehicleConfig`` per passage) whose geometry it needs; None on
+    straight track.
     """
     nm = Newmark(dt)
     keep, comp_start = coupled_modes(bridge.track_table.coef)
@@ -240,12 +247,23 @@ def build_kernel_model(
         irr_dx=float(irr_dx),
         dt=float(dt), a0=nm.a0, a1=nm.a1, a2=nm.a2,
         lag_coef=1.0 if actuator_tau <= 0.0 else float(-np.expm1(-dt / actuator_tau)),
+        curved=int(curve is not None),
+        curve_x0=0.0 if curve is None else float(curve.x0),
+        curve_dx=1.0 if curve is None else float(curve.dx),
     )
+    obs_rows = shared.obs_rows
+    if curve is None:
+        width = car0.n_free + car0.n_iface + len(car0.wheelset_offset) + obs_rows.shape[0]
+        tables = [np.zeros((2, width))] * len(cars)
+    else:
+        tables = [curve_table(car, cfg, curve, v, p["Khat_inv"], p["Q"], obs_rows)
+                  for car, cfg, v, p in zip(cars, vehicles, speeds, per, strict=True)]
     passages = PassageModel(
         speed=np.asarray(speeds, dtype=float),
         x_front0=np.asarray(x_front0, dtype=float),
         irr=np.ascontiguousarray(np.stack(irr_tables)),
         irr_x0=np.asarray(irr_x0, dtype=float),
+        curve=np.ascontiguousarray(np.stack(tables)),
         **stacked,
     )
     contact_arrays = (contact.shared(car0), contact.stack([p["contact"] for p in per]))
@@ -272,4 +290,5 @@ def initial_state(shared: SharedModel, passages: PassageModel, n_cars: int) -> K
 
 def workspace_for(shared: SharedModel, passages: PassageModel, n_cars: int) -> Workspace:
     return make_workspace(passages.speed.shape[0], shared.diag_a.shape[0], n_cars,
-                          passages.M.shape[1], shared.iface_comp.shape[0])
+                          passages.M.shape[1], shared.iface_comp.shape[0],
+                          shared.ws_iface.shape[0])

@@ -61,6 +61,8 @@ from limenv.sim.stages import (
     car_outputs,
     car_response,
     car_rhs,
+    curve_input,
+    curve_outputs,
     deck_outputs,
     interface_forces,
     lim_forces,
@@ -139,6 +141,10 @@ class SharedModel(NamedTuple):
     a1: float
     a2: float
     lag_coef: float  # actuator first-order lag per step: 1 - exp(-dt/tau)
+    # the curve (limenv.sim.curve): 0 on straight track, where its stages do not run
+    curved: int
+    curve_x0: float  # first car-centre position of the curve tables [m]
+    curve_dx: float  # their spacing [m]
 
 
 class PassageModel(NamedTuple):
@@ -172,6 +178,7 @@ class PassageModel(NamedTuple):
     f_static: np.ndarray  # (B, ni) static force of a car on the track [N]
     B_act: np.ndarray  # (B, nf, na) actuator generalized-force map
     P_static: np.ndarray  # (B, nws, 2) static wheel loads incl. LIM [N]
+    curve: np.ndarray  # (B, n_curve, nf + ni + nws + n_obs) the curve's table (limenv.sim.curve)
 
 
 class KernelState(NamedTuple):
@@ -215,9 +222,10 @@ class Workspace(NamedTuple):
     w1: np.ndarray  # (B, n_cars, ni)
     gq: np.ndarray  # (B, n_cars, ni, 3) G q, G' q, G'' q
     fk: np.ndarray  # (B, n_cars, ni) interface forces of the accepted step
+    kappa: np.ndarray  # (B, n_cars, nws) track curvature at each wheelset [1/m]
 
 
-def make_workspace(B: int, n: int, n_cars: int, nf: int, ni: int) -> Workspace:
+def make_workspace(B: int, n: int, n_cars: int, nf: int, ni: int, nws: int = 0) -> Workspace:
     z = np.zeros
     return Workspace(
         hv=z((B, n)), ha=z((B, n)), rhs0=z((B, n)),
@@ -227,7 +235,7 @@ def make_workspace(B: int, n: int, n_cars: int, nf: int, ni: int) -> Workspace:
         fc=z((B, n_cars, ni)), ubar=z((B, n_cars, nf)), ubar0=z((B, n_cars, nf)),
         fc0=z((B, n_cars, ni)), A=z((B, n, n)),
         qs=z((B, n)), H4=z((B, 4, n)), q1=z((B, n)), u1=z((B, n_cars, nf)), w1=z((B, n_cars, ni)),
-        gq=z((B, n_cars, ni, 3)), fk=z((B, n_cars, ni)),
+        gq=z((B, n_cars, ni, 3)), fk=z((B, n_cars, ni)), kappa=z((B, n_cars, nws)),
     )
 
 
@@ -327,7 +335,11 @@ def advance_passage(m, p, st, ws, contact, b, currents, act_cmd, n_sub, out, lay
     cw = row_view(contact[3], b)
     patterns = (m.uu_count, m.uu_cols, m.uw_count, m.uw_cols, m.wu_count, m.wu_cols,
                 m.ww_count, m.ww_cols)
-    kin = (W.u1, S.u, S.ud, W.w1, W.gq, W.wc, W.onb, W.rslope, v, a1, m.ws_iface)
+    kin = (W.u1, S.u, S.ud, W.w1, W.gq, W.wc, W.onb, W.rslope, v, a1, m.ws_iface, W.kappa)
+    nf = S.u.shape[1]
+    ni = W.fc0.shape[1]
+    nws = W.kappa.shape[1]
+    n_obs = m.obs_rows.shape[0]
 
     for step in range(n_sub):
         row = out[step]
@@ -341,6 +353,9 @@ def advance_passage(m, p, st, ws, contact, b, currents, act_cmd, n_sub, out, lay
                            m.irr_dx, W.hv, W.ha, W.G, W.onb, W.rslope, W.wc)
         car_rhs(S.u, S.ud, S.udd, S.f_act, W.wc, a0, a1, a2, P, patterns, W.hu_v, W.hu_a,
                 W.base_u, W.ubar0, W.fc0)
+        if m.curved:
+            curve_input(xf, m.car_off, P.curve, m.curve_x0, m.curve_dx, W.ubar0, W.fc0,
+                        W.kappa)
         contact_input(cs, cp, cst, cw, xf, v, m.car_off, m.iface_off, m.ws_iface,
                       m.half_spacing, P.irr, P.irr_x0, m.irr_dx)
         coupled = n_on > 0
@@ -387,6 +402,9 @@ def advance_passage(m, p, st, ws, contact, b, currents, act_cmd, n_sub, out, lay
                      lay.deck_static)
         car_outputs(S.u, S.udd, S.f_act, m.obs_rows, P.B_act, row, lay.obs_acc, lay.stroke,
                     lay.act_force)
+        if m.curved:
+            curve_outputs(xf, m.car_off, P.curve, m.curve_x0, m.curve_dx, nf, ni, nws, row,
+                          lay.obs_acc, n_obs)
         interface_forces(W.q1, W.fc, W.G, W.onb, m.comp_start, m.iface_comp, P.T0, P.T1, P.T2,
                          m.t_count, m.t_cols, m.t2_count, m.t2_cols, W.gq, W.fk)
         contact_outputs(cs, cp, cst, cw, S.u, W.fk, m.ws_iface, m.half_spacing, P.P_static, row,

@@ -26,6 +26,7 @@ from limenv.sim.assembly import (
 )
 from limenv.sim.config import FIELD_SPECS, Scenario, passage_steps
 from limenv.sim.contacts import contact_model
+from limenv.sim.curve import CurveGrid, curve_table
 from limenv.sim.indices import deck_cutoffs_hz
 from limenv.sim.outputs import OutputSchema
 from limenv.sim.results import PassageConstants, Results, StepView
@@ -90,6 +91,7 @@ def _band_filtered(profile, band):
 # The last irregularity tables drawn in this process (BatchSimulator.irregularity_table):
 # key -> (read-only table, generator state after the draw).
 _DRAWN: OrderedDict[tuple, tuple[np.ndarray, dict]] = OrderedDict()
+CURVE_GRID_STEP = 0.1  # spacing of the curve tables' car-centre positions [m]
 _MAX_DRAWN = 16  # about 1 MB each for the paper case's 0.1 m band
 
 
@@ -143,12 +145,14 @@ class BatchSimulator:
         self.track_end = self.bridge.length + base.run_out + self.train_axle_span + 1.0
         self.n_grid = int(math.ceil((self.track_end - self.track_start) / self.irr_dx)) + 2
         zero_irr = np.zeros((self.n_grid, 3, 3))
+        self.curve = self._curve_grid(base)
         self.shared, self.passages, self.kept_modes, contact_arrays = build_kernel_model(
             self.bridge, cars, [s.speed for s in scenarios], [self.x_front0] * len(scenarios),
             [zero_irr] * len(scenarios), [self.track_start] * len(scenarios), self.irr_dx,
             self.car_offsets, base.lim, base.dt, base.actuator_tau, contact=self.contact,
             lim_tol=base.lim_tol,
-            plate_follows_track=base.plate_follows_track)
+            plate_follows_track=base.plate_follows_track,
+            curve=self.curve, vehicles=[s.vehicle for s in scenarios])
         self.n_motors = self.shared.motor_dofs.shape[0] * base.n_cars
         self.n_actuators = self.passages.B_act.shape[2] * base.n_cars
         self.contact_shared, self.contact_passages = contact_arrays
@@ -172,6 +176,18 @@ class BatchSimulator:
         # the kernel's argument types are fixed here: skip their resolution at every call
         self._kernel = FastCall(kernel.step_batch_parallel if self.parallel
                                 else kernel.step_batch)
+
+    def _curve_grid(self, base: Scenario) -> CurveGrid | None:
+        """The alignment on a grid of car-centre positions covering the passage
+        (``CURVE_GRID_STEP``), or None on straight track."""
+        alignment = base.track_alignment
+        if alignment is None:
+            return None
+        x_lo = self.x_front0 + float(np.min(self.car_offsets)) - 1.0
+        x_hi = self.x_front0 + self.passage_distance + float(np.max(self.car_offsets)) + 1.0
+        n = int(math.ceil((x_hi - x_lo) / CURVE_GRID_STEP)) + 1
+        return CurveGrid(alignment, x_lo, CURVE_GRID_STEP, n, float(base.creep.half_spacing),
+                         float(base.hertz.wheel_radius))
 
     @property
     def size(self) -> int:
@@ -315,6 +331,10 @@ class BatchSimulator:
         for key, val in fields.items():
             getattr(self.passages, key)[b] = val
         self.passages.speed[b] = scenario.speed
+        if self.curve is not None:
+            self.passages.curve[b] = curve_table(car, scenario.vehicle, self.curve,
+                                                 scenario.speed, fields["Khat_inv"],
+                                                 fields["Q"], self.shared.obs_rows)
 
     def step(self, n_substeps: int, currents: np.ndarray | None = None,
              actuator_force: np.ndarray | None = None,

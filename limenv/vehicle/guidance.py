@@ -135,13 +135,28 @@ def guidance_model(contact: CreepContact, wheel_radius: float, loads) -> Guidanc
 def wheelset_guidance(y, psi, y_rate, psi_rate, speed, r0, b, load_l, load_r, coef_l, coef_r,
                       friction, clearance, flange_k, y0, dy, table):
     """Lateral force ``F_y``, yaw moment ``M_z`` on a wheelset and the lateral forces
-    ``Q_L, Q_R`` of the rails on its wheels (module docstring). ``coef_l, coef_r``:
-    (f11, f22, f23, f33) of each wheel at the loads ``load_l, load_r``."""
+    ``Q_L, Q_R`` of the rails on its wheels (module docstring) on straight track.
+    ``coef_l, coef_r``: (f11, f22, f23, f33) of each wheel at the loads ``load_l, load_r``."""
+    return wheelset_guidance_curved(y, psi, y_rate, psi_rate, speed, r0, b, load_l, load_r,
+                                    coef_l, coef_r, friction, clearance, flange_k, y0, dy,
+                                    table, 0.0)
+
+
+@njit(cache=True)
+def wheelset_guidance_curved(y, psi, y_rate, psi_rate, speed, r0, b, load_l, load_r, coef_l,
+                             coef_r, friction, clearance, flange_k, y0, dy, table, kappa):
+    """``wheelset_guidance`` on track of curvature ``kappa`` [1/m] (positive to the left),
+    in the track-following frame (``psi`` relative to the local tangent, ``psi_rate`` in the
+    frame): the wheelset's yaw rate relative to the rails is ``psi_rate + V kappa``, which
+    adds ``-b kappa`` to the left wheel's longitudinal creepage, ``+b kappa`` to the right
+    one's and ``kappa`` to both spins (limenv.sim.curve). Pure rolling, ``nu_x = 0``, then
+    needs ``dr = -2 r0 b kappa``: the offset ``y = -r0 b kappa / lambda`` towards the outer
+    rail. With ``kappa = 0`` the same numbers as on straight track, bit for bit."""
     dr, d_l, d_r, _ = contact_functions(y, y0, dy, table)
-    nx_l = -b * psi_rate / speed - 0.5 * dr / r0
+    nx_l = -b * psi_rate / speed - 0.5 * dr / r0 - b * kappa
     ny = y_rate / speed - psi
-    sp_l = psi_rate / speed - math.sin(d_l) / r0
-    sp_r = psi_rate / speed + math.sin(d_r) / r0
+    sp_l = psi_rate / speed + kappa - math.sin(d_l) / r0
+    sp_r = psi_rate / speed + kappa + math.sin(d_r) / r0
     fx_l, fy_l, mz_l = creep_forces(nx_l, ny, sp_l, coef_l[0], coef_l[1], coef_l[2],
                                     coef_l[3], friction * load_l / math.cos(d_l))
     fx_r, fy_r, mz_r = creep_forces(-nx_l, ny, sp_r, coef_r[0], coef_r[1], coef_r[2],

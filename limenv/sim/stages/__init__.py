@@ -7,6 +7,7 @@ stage                  module                           paper
 ``actuator_lag``       ``car``                          (active suspension, beyond the paper)
 ``track_input``        ``track``                        Eqs. 10, 12
 ``car_rhs``            ``car``                          Eqs. 4-5, 8
+``curve_input``        ``curve`` (on curves only)       (beyond the paper)
 contact input          the contact's role               (beyond the paper)
 ``assemble_modal``     ``modal``                        Eq. 13 condensed (Eqs. 15-17)
 fixed point:           (the driver's loop)              Eqs. 1-3, 9, 18
@@ -20,6 +21,7 @@ fixed point:           (the driver's loop)              Eqs. 1-3, 9, 18
 ``newmark_update``     ``newmark``                      Newmark scheme of Eq. 13
 ``deck_outputs``       ``outputs``                      Eq. 10
 ``car_outputs``        ``outputs``
+``curve_outputs``      ``curve`` (on curves only)
 ``interface_forces``   ``outputs``                      Eq. 8
 contact outputs        the contact's role               Eqs. 8, 17; Sec. 3.3.3
 =====================  ===============================  ======================================
@@ -40,6 +42,7 @@ adds a stamp of every compiled source of the package, so editing a stage recompi
 
 from limenv.sim.stages.car import actuator_lag, apply_lim_forces, car_response, car_rhs
 from limenv.sim.stages.contact import apply_contact_forces, contact_forces, contact_input
+from limenv.sim.stages.curve import curve_input, curve_outputs
 from limenv.sim.stages.creep import apply_creep_forces, creep_forces, creep_wheel_outputs
 from limenv.sim.stages.lim import lim_forces
 from limenv.sim.stages.modal import assemble_modal, modal_load, modal_solve
@@ -55,6 +58,6 @@ from limenv.sim.stages.track import track_input
 
 __all__ = ["actuator_lag", "apply_contact_forces", "apply_creep_forces", "apply_lim_forces",
            "assemble_modal", "creep_forces", "creep_wheel_outputs",
-           "car_outputs", "car_response", "car_rhs", "contact_forces", "contact_input",
+           "car_outputs", "car_response", "car_rhs", "contact_forces", "curve_input", "curve_outputs", "contact_input",
            "contact_wheel_outputs", "deck_outputs", "interface_forces", "lim_forces", "modal_load",
            "modal_solve", "newmark_history", "newmark_update", "track_input", "wheel_outputs"]

@@ -33,7 +33,7 @@ import numpy as np
 from numba import njit
 
 from limenv.sim.stages.contact import apply_contact_forces
-from limenv.vehicle.guidance import wheelset_guidance
+from limenv.vehicle.guidance import wheelset_guidance_curved
 
 
 @njit(cache=True, inline="always")
@@ -80,7 +80,7 @@ def creep_forces(cs, cp, cst, cw, kin):
     right); returns the largest change of ``cst.g`` relative to the wheel's static load (the
     yaw moment over ``b``). ``cs``, ``cp``, ``cst``, ``cw``: the creep contact's tuples
     (``limenv.sim.contacts.creep``), the Hertz forces ``cw.P`` of the current iterate."""
-    u1, u, ud, w1, gq, wc, onb, rslope, v, a1, ws_iface = kin
+    u1, u, ud, w1, gq, wc, onb, rslope, v, a1, ws_iface, kappa = kin
     # every array this stage writes is taken out of its tuple first: a write through an
     # attribute of a tuple that the step built (``row_view``) does not reach the array
     cr_cols, cr_vals, cr_f, cr_c, cr_Q, b = cp.cols, cp.vals, cst.g, cw.c, cw.Q, cs.b
@@ -110,9 +110,9 @@ def creep_forces(cs, cp, cst, cw, kin):
             _scaled(cp.coef[w, 1], PR, cp.P0[w, 1], cr_c[1])
             cr_y[c, w] = y
             cr_psi[c, w] = p_u - slope
-            fy, mz, ql, qr = wheelset_guidance(y, p_u - slope, yd, pd, v, cs.r0, b, PL, PR,
-                                               cr_c[0], cr_c[1], cs.mu, cs.clear, cs.kf,
-                                               cs.y0, cs.dy, cs.table)
+            fy, mz, ql, qr = wheelset_guidance_curved(
+                y, p_u - slope, yd, pd, v, cs.r0, b, PL, PR, cr_c[0], cr_c[1], cs.mu, cs.clear,
+                cs.kf, cs.y0, cs.dy, cs.table, kappa[c, w])
             gy = cr_f[c, ky] - (fy + cp.damp[w, 0] * yd)
             gp = cr_f[c, kp] - (mz + cp.damp[w, 1] * pd)
             dy_ = -(cp.J[w, 0, 0] * gy + cp.J[w, 0, 1] * gp)

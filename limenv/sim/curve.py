@@ -1,0 +1,185 @@
+"""The vehicle on a curve: quasi-static inputs of the alignment in the track-following frame.
+
+Every body of a car (car body, bogies, wheelsets; on the elastic contacts also the rails and
+the deck points under the wheels, and the reaction plates) is described in the track frame
+at its own station ``x_b``: origin on the track centre line at rail level, x along the local
+tangent, the plane rolled with the cant by ``phi(x) = -h(x) / (2 b0)``
+(limenv.track.alignment). The car's DOF ``u`` and interface coordinates ``w`` are measured
+in these frames, so that on straight track nothing changes. On a curve three things enter,
+all as forcing of the existing equations (the car matrices are not changed):
+
+1. Frame acceleration and gravity. The frame at ``x_b`` moves with the train at speed ``V``
+   along the curve: its origin accelerates by ``V^2 kappa(x_b)`` towards +y, it turns at
+   ``V kappa`` with the angular acceleration ``V^2 dkappa/dx`` (transitions), and gravity
+   has the component ``-g phi`` along its y axis. Per body of mass ``m`` and yaw inertia
+   ``J_z`` this is the lateral force ``-m (V^2 kappa + g phi) = -m a_nc`` at its centre of
+   gravity (``a_nc = V^2 kappa - g h / (2 b0)``, the uncompensated acceleration) and the yaw
+   moment ``-J_z V^2 dkappa/dx``: ``-M A`` with ``A`` the frames' accelerations per
+   coordinate. The roll acceleration of the frame, ``V^2 phi''``, is zero on the linear cant
+   ramps and an impulse at their ends; it is left out.
+2. The suspension between bodies at different stations. Relative to the frame at the car
+   centre ``x_c``, the frame at ``x_b = x_c + s`` lies ``e = Y(x_b) - Y(x_c) - s psi(x_c)``
+   to the side (the versine), is turned by ``psi(x_b) - psi(x_c)`` and rolled by
+   ``phi(x_b) - phi(x_c)`` about its rail-level origin, which moves the centre of gravity of
+   a body at the height ``z_b`` above the rail by ``-z_b (phi(x_b) - phi(x_c))``. These
+   offsets ``T`` of the coordinates strain the springs between bodies: the elastic and
+   damping forces are ``-K (u + T) - C (u' + V dT/dx)``. The forcing is
+   ``f = -M A - K T - V C dT/dx`` over the free and interface coordinates together; on the
+   free rows it drives the car, on the interface rows it adds to the force on the track
+   (a rigid motion of the whole car strains no spring, so the frame of reference drops out).
+3. Kinematics of the creep contact (limenv.vehicle.guidance): the wheelset's yaw rate
+   relative to the rails is its rate in the track frame plus ``V kappa``, which adds
+   ``-b kappa`` to the left wheel's longitudinal creepage (``+b kappa`` to the right one's)
+   and ``kappa`` to both spins; the lateral creepage uses the yaw relative to the local
+   tangent, which the wheelset's coordinate already is.
+
+The car-body accelerations in the outputs are in the track plane: the lateral ones are the
+relative acceleration plus ``a_nc`` at the point's station (what an accelerometer fixed to
+the floor of a car body that did not roll would read). A body that rolls by ``phi_b`` on
+its suspension reads ``g phi_b`` more (the flexibility coefficient's share).
+
+On the rigid and Hertz contacts the wheelsets have no lateral DOF: they follow the track
+centre line with no angle of attack, and the lateral wheel-rail force is the quasi-static
+lateral balance of the wheelset (its own ``-m a_nc`` and the primary suspension's forces),
+put on the flange-side wheel as on straight track. Only the creep contact has the
+wheelsets' offset, angle of attack and flange contact.
+
+What the curve leaves out (documented in docs/CURVES.md): the spring preloads turning with
+the relative roll of the frames in transitions and gravity on the bodies' own roll relative
+to the track (the gravitational stiffness of tilted bodies, a separate change of the car
+matrices), the frame's roll acceleration at the ends of the cant ramps, and any lateral part
+of the LIM: its force law has none, the reaction plate follows the track in its frame, and
+the motor's lateral offset over the plate (the bogie's lateral displacement plus the versine
+``kappa l^2 / 8`` of the 2.4 m footprint, 4.8 mm at 150 m) changes no force in it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from limenv.track.alignment import Alignment
+
+LATERAL, ROLL, YAW = 1, 2, 3
+_MOTIONS = {"y": LATERAL, "roll": ROLL, "yaw": YAW}
+
+
+@dataclass(frozen=True)
+class CurveGrid:
+    """The alignment and the grid of car-centre positions its table is sampled on."""
+
+    alignment: Alignment
+    x0: float  # first car-centre position [m]
+    dx: float  # spacing [m]
+    n: int  # points
+    half_spacing: float  # b0, half the contact-point distance the cant is over [m]
+    wheel_radius: float  # r0, axle height above the rail [m]
+
+    @property
+    def x(self) -> np.ndarray:
+        return self.x0 + self.dx * np.arange(self.n)
+
+
+def coordinate_frames(car, cfg, wheel_radius: float):
+    """Per coordinate of the car (free DOF, then interface coordinates): its motion code
+    (LATERAL, ROLL, YAW, 0 for the others), its body's station from the car centre [m] and
+    the height of its body's centre of gravity above the rail [m]."""
+    names = list(car.dof_names) + list(car.iface_names)
+    n_free = len(car.dof_names)
+    axles, bogies = cfg.axle_offsets(), cfg.bogie_offsets()
+    r0 = wheel_radius
+    heights = {"car body": r0 + cfg.h3 + cfg.h2 + cfg.h1, "front bogie": r0 + cfg.h3,
+               "rear bogie": r0 + cfg.h3}
+    guided = car.creep is not None
+    kind = np.zeros(len(names), dtype=np.int64)
+    station = np.zeros(len(names))
+    height = np.zeros(len(names))
+    for i, name in enumerate(names):
+        body, motion = name.rsplit(" ", 1)
+        kind[i] = _MOTIONS.get(motion, 0)
+        words = body.split()
+        if body == "car body":
+            x = 0.0
+        elif body in ("front bogie", "rear bogie"):
+            x = bogies[0 if body == "front bogie" else 1]
+        elif words[0] in ("wheelset", "rail"):
+            x = axles[int(words[1])]
+        elif words[0] == "plate":
+            x = bogies[int(words[1])]
+        else:
+            raise ValueError(f"coordinate {name!r} of the car has no known body")
+        station[i] = x
+        if body in heights:
+            height[i] = heights[body]
+        elif words[0] == "wheelset":
+            # the wheelset's own coordinates are at its axle; on creep contacts the
+            # interface lateral coordinate is the rail head under it (limenv.vehicle.creep_car)
+            height[i] = 0.0 if (guided and i >= n_free) else r0
+    return kind, station, height
+
+
+def curve_forcing(car, cfg, grid: CurveGrid, speed: float, xc: np.ndarray):
+    """Generalized forces ``f = -M A - K T - V C dT/dx`` (module docstring) of the curve at
+    the car-centre positions ``xc`` (k,): (k, n_free + n_iface), free coordinates first."""
+    a = grid.alignment
+    g = car.gravity
+    b0 = grid.half_spacing
+    kind, station, height = coordinate_frames(car, cfg, grid.wheel_radius)
+    xc = np.asarray(xc, dtype=float)[:, None]
+    xb = xc + station[None, :]
+    s = station[None, :]
+    kap_b, kap_c = a.curvature(xb), a.curvature(xc)
+    psi_b, psi_c = a.heading(xb), a.heading(xc)
+    phi_b, phi_c = -a.cant_at(xb) / (2 * b0), -a.cant_at(xc) / (2 * b0)
+    dphi_b, dphi_c = -a.cant_slope(xb) / (2 * b0), -a.cant_slope(xc) / (2 * b0)
+    lat, roll, yaw = kind == LATERAL, kind == ROLL, kind == YAW
+    T = np.zeros(xb.shape)
+    dT = np.zeros(xb.shape)
+    A = np.zeros(xb.shape)
+    T[:, lat] = ((a.lateral(xb) - a.lateral(xc) - s * psi_c)
+                 - height[None, :] * (phi_b - phi_c))[:, lat]
+    dT[:, lat] = ((psi_b - psi_c - s * kap_c) - height[None, :] * (dphi_b - dphi_c))[:, lat]
+    T[:, roll] = (phi_b - phi_c)[:, roll]
+    dT[:, roll] = (dphi_b - dphi_c)[:, roll]
+    T[:, yaw] = (psi_b - psi_c)[:, yaw]
+    dT[:, yaw] = (kap_b - kap_c)[:, yaw]
+    A[:, lat] = (speed ** 2 * kap_b + g * phi_b)[:, lat]
+    A[:, yaw] = (speed ** 2 * a.curvature_slope(xb))[:, yaw]
+    K = np.block([[car.K, car.K_uw], [car.K_uw.T, car.K_ww]])
+    C = np.block([[car.C, car.C_uw], [car.C_uw.T, car.C_ww]])
+    nf, ni = car.n_free, car.n_iface
+    M = np.block([[car.M, np.zeros((nf, ni))], [np.zeros((ni, nf)), car.M_ww]])
+    return -(A @ M.T) - T @ K.T - speed * (dT @ C.T)
+
+
+def uncompensated_acceleration(grid: CurveGrid, speed: float, gravity: float, x) -> np.ndarray:
+    """``a_nc = V^2 kappa - g h / (2 b0)`` [m/s^2] at the stations ``x``, positive towards
+    +y (the centre of a left-hand curve)."""
+    a = grid.alignment
+    return speed ** 2 * a.curvature(x) - gravity * a.cant_at(x) / (2.0 * grid.half_spacing)
+
+
+def curve_table(car, cfg, grid: CurveGrid, speed: float, Khat_inv: np.ndarray, Q: np.ndarray,
+                obs_rows: np.ndarray) -> np.ndarray:
+    """The table the step interpolates at each car's centre (``limenv.sim.stages.curve``):
+    per grid point the change of the condensed car ``Khat_inv f_u`` (n_free), of its force
+    on the track ``f_w - Q Khat_inv f_u`` (n_iface), the curvature at each wheelset (n_ws)
+    and what the curve adds to each car-body acceleration output (n_obs: ``a_nc`` at the
+    point's station on the lateral rows)."""
+    x = grid.x
+    nf = car.n_free
+    f = curve_forcing(car, cfg, grid, speed, x)
+    du = f[:, :nf] @ Khat_inv.T
+    dfc = f[:, nf:] - du @ Q.T
+    axles = np.asarray(car.wheelset_offset, dtype=float)
+    kappa = grid.alignment.curvature(x[:, None] + axles[None, :])
+    obs = np.zeros((x.size, obs_rows.shape[0]))
+    names = list(car.dof_names)
+    if obs_rows.shape[0] and "car body y" in names:
+        iy, iyaw = names.index("car body y"), names.index("car body yaw")
+        for o in range(obs_rows.shape[0]):
+            if obs_rows[o, iy] != 0.0:
+                obs[:, o] = uncompensated_acceleration(grid, speed, car.gravity,
+                                                       x + obs_rows[o, iyaw])
+    return np.ascontiguousarray(np.hstack([du, dfc, kappa, obs]))
