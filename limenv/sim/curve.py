@@ -21,7 +21,9 @@ all as forcing of the existing equations (the car matrices are not changed):
    centre ``x_c``, the frame at ``x_b = x_c + s`` lies ``e = Y(x_b) - Y(x_c) - s psi(x_c)``
    to the side (the versine), is turned by ``psi(x_b) - psi(x_c)`` and rolled by
    ``phi(x_b) - phi(x_c)`` about its rail-level origin, which moves the centre of gravity of
-   a body at the height ``z_b`` above the rail by ``-z_b (phi(x_b) - phi(x_c))``. These
+   a body at the height ``z_b`` above the rail by ``-z_b (phi(x_b) - phi(x_c))`` and a body
+   at ``y_b`` from the centre line (the rail masses under the wheels) up by
+   ``y_b (phi(x_b) - phi(x_c))``. These
    offsets ``T`` of the coordinates strain the springs between bodies: the elastic and
    damping forces are ``-K (u + T) - C (u' + V dT/dx)``. The forcing is
    ``f = -M A - K T - V C dT/dx`` over the free and interface coordinates together; on the
@@ -61,8 +63,8 @@ import numpy as np
 
 from limenv.track.alignment import Alignment
 
-LATERAL, ROLL, YAW = 1, 2, 3
-_MOTIONS = {"y": LATERAL, "roll": ROLL, "yaw": YAW}
+LATERAL, ROLL, YAW, VERTICAL = 1, 2, 3, 4
+_MOTIONS = {"y": LATERAL, "roll": ROLL, "yaw": YAW, "z": VERTICAL}
 
 
 @dataclass(frozen=True)
@@ -83,8 +85,9 @@ class CurveGrid:
 
 def coordinate_frames(car, cfg, wheel_radius: float):
     """Per coordinate of the car (free DOF, then interface coordinates): its motion code
-    (LATERAL, ROLL, YAW, 0 for the others), its body's station from the car centre [m] and
-    the height of its body's centre of gravity above the rail [m]."""
+    (LATERAL, ROLL, YAW, VERTICAL, 0 for pitch), its body's station from the car centre [m],
+    the height of its body's centre of gravity above the rail [m] and its lateral position
+    (the rails under the wheels at +-B, every other body on the centre line) [m]."""
     names = list(car.dof_names) + list(car.iface_names)
     n_free = len(car.dof_names)
     axles, bogies = cfg.axle_offsets(), cfg.bogie_offsets()
@@ -95,6 +98,7 @@ def coordinate_frames(car, cfg, wheel_radius: float):
     kind = np.zeros(len(names), dtype=np.int64)
     station = np.zeros(len(names))
     height = np.zeros(len(names))
+    side = np.zeros(len(names))
     for i, name in enumerate(names):
         body, motion = name.rsplit(" ", 1)
         kind[i] = _MOTIONS.get(motion, 0)
@@ -105,6 +109,8 @@ def coordinate_frames(car, cfg, wheel_radius: float):
             x = bogies[0 if body == "front bogie" else 1]
         elif words[0] in ("wheelset", "rail"):
             x = axles[int(words[1])]
+            if words[0] == "rail":  # the rail mass under the left or right wheel
+                side[i] = car.contact_half_spacing * (1.0 if words[2] == "left" else -1.0)
         elif words[0] == "plate":
             x = bogies[int(words[1])]
         else:
@@ -116,7 +122,7 @@ def coordinate_frames(car, cfg, wheel_radius: float):
             # the wheelset's own coordinates are at its axle; on creep contacts the
             # interface lateral coordinate is the rail head under it (limenv.vehicle.creep_car)
             height[i] = 0.0 if (guided and i >= n_free) else r0
-    return kind, station, height
+    return kind, station, height, side
 
 
 def curve_forcing(car, cfg, grid: CurveGrid, speed: float, xc: np.ndarray):
@@ -125,7 +131,7 @@ def curve_forcing(car, cfg, grid: CurveGrid, speed: float, xc: np.ndarray):
     a = grid.alignment
     g = car.gravity
     b0 = grid.half_spacing
-    kind, station, height = coordinate_frames(car, cfg, grid.wheel_radius)
+    kind, station, height, side = coordinate_frames(car, cfg, grid.wheel_radius)
     xc = np.asarray(xc, dtype=float)[:, None]
     xb = xc + station[None, :]
     s = station[None, :]
@@ -133,7 +139,7 @@ def curve_forcing(car, cfg, grid: CurveGrid, speed: float, xc: np.ndarray):
     psi_b, psi_c = a.heading(xb), a.heading(xc)
     phi_b, phi_c = -a.cant_at(xb) / (2 * b0), -a.cant_at(xc) / (2 * b0)
     dphi_b, dphi_c = -a.cant_slope(xb) / (2 * b0), -a.cant_slope(xc) / (2 * b0)
-    lat, roll, yaw = kind == LATERAL, kind == ROLL, kind == YAW
+    lat, roll, yaw, vert = kind == LATERAL, kind == ROLL, kind == YAW, kind == VERTICAL
     T = np.zeros(xb.shape)
     dT = np.zeros(xb.shape)
     A = np.zeros(xb.shape)
@@ -142,6 +148,8 @@ def curve_forcing(car, cfg, grid: CurveGrid, speed: float, xc: np.ndarray):
     dT[:, lat] = ((psi_b - psi_c - s * kap_c) - height[None, :] * (dphi_b - dphi_c))[:, lat]
     T[:, roll] = (phi_b - phi_c)[:, roll]
     dT[:, roll] = (dphi_b - dphi_c)[:, roll]
+    T[:, vert] = (side[None, :] * (phi_b - phi_c))[:, vert]
+    dT[:, vert] = (side[None, :] * (dphi_b - dphi_c))[:, vert]
     T[:, yaw] = (psi_b - psi_c)[:, yaw]
     dT[:, yaw] = (kap_b - kap_c)[:, yaw]
     A[:, lat] = (speed ** 2 * kap_b + g * phi_b)[:, lat]
