@@ -43,7 +43,7 @@ from limenv.vehicle.guidance import (
     GuidanceModel,
     linear_guidance,
     tangent_guidance,
-    wheelset_guidance,
+    wheelset_guidance_curved,
 )
 
 
@@ -170,8 +170,11 @@ def lateral_eigenvalues(model: LateralModel, guidance: GuidanceModel, speed: flo
 
 @njit(cache=True)
 def _guidance_all(q, qd, W, speed, r0, b, loads, coef, friction, clearance, flange_k, y0, dy,
-                  table, out):
-    """W^T g(W q, W q') into ``out`` (n,)."""
+                  table, curve, out):
+    """W^T g(W q - o, W q') + f into ``out`` (n,); ``curve`` = (kappa, o, f): the track's
+    curvature, the offsets ``o`` (2 n_ws) of the wheelsets' (y, psi) on it and the
+    constant forces ``f`` (n) of the curve (``simulate``)."""
+    kappa, offset, f_curve = curve
     n = q.shape[0]
     out[:] = 0.0
     for l in range(loads.shape[0]):
@@ -181,15 +184,18 @@ def _guidance_all(q, qd, W, speed, r0, b, loads, coef, friction, clearance, flan
             psi += W[2 * l + 1, i] * q[i]
             yd += W[2 * l, i] * qd[i]
             psid += W[2 * l + 1, i] * qd[i]
-        fy, mz, _, _ = wheelset_guidance(y, psi, yd, psid, speed, r0, b, loads[l, 0],
-                                         loads[l, 1], coef[l, 0], coef[l, 1], friction,
-                                         clearance, flange_k, y0, dy, table)
+        fy, mz, _, _ = wheelset_guidance_curved(y - offset[2 * l], psi - offset[2 * l + 1], yd,
+                                                psid, speed, r0, b, loads[l, 0], loads[l, 1],
+                                                coef[l, 0], coef[l, 1], friction, clearance,
+                                                flange_k, y0, dy, table, kappa)
         for i in range(n):
             out[i] += W[2 * l, i] * fy + W[2 * l + 1, i] * mz
+    for i in range(n):
+        out[i] += f_curve[i]
 
 
 @njit(cache=True)
-def integrate_lateral(mats, q0, qd0, dt, n_steps, speed, contact, tol, max_iter, q_out):
+def integrate_lateral(mats, q0, qd0, dt, n_steps, speed, contact, curve, tol, max_iter, q_out):
     """Newmark average acceleration of ``M q'' + C q' + K q = W^T g(W q, W q')`` written as
     ``M q'' + (C + Ct) q' + (K + Kt) q = W^T g + Ct q' + Kt q`` with the guidance tangent
     ``Ct, Kt`` on the left, so that ``Khat_inv = (K + Kt + 2/dt (C + Ct) + 4/dt^2 M)^-1`` is
@@ -197,7 +203,8 @@ def integrate_lateral(mats, q0, qd0, dt, n_steps, speed, contact, tol, max_iter,
     times its size (plus 1e-12 m). Writes q at every step into ``q_out`` (n_steps + 1, n);
     returns the most iterations a step took, or -1 if a step did not converge in
     ``max_iter``. ``mats`` = (M, C, K, Ct, Kt, Khat_inv, W); ``contact`` = (r0, b, loads,
-    coef, friction, clearance, flange_k, y0, dy, table), the arguments of ``_guidance_all``.
+    coef, friction, clearance, flange_k, y0, dy, table) and ``curve`` = (kappa, offsets,
+    forces), the arguments of ``_guidance_all``.
     """
     M, C, K, Ct, Kt, Khat_inv, W = mats
     r0, b, loads, coef, friction, clearance, flange_k, y0, dy, table = contact
@@ -207,7 +214,7 @@ def integrate_lateral(mats, q0, qd0, dt, n_steps, speed, contact, tol, max_iter,
     qd = qd0.copy()
     g = np.zeros(n)
     _guidance_all(q, qd, W, speed, r0, b, loads, coef, friction, clearance, flange_k, y0, dy,
-                  table, g)
+                  table, curve, g)
     qdd = np.linalg.solve(M, g - C @ qd - K @ q)
     q_out[0] = q
     worst = 0
@@ -219,7 +226,7 @@ def integrate_lateral(mats, q0, qd0, dt, n_steps, speed, contact, tol, max_iter,
         converged = False
         for it in range(max_iter):
             _guidance_all(q_new, qd_new, W, speed, r0, b, loads, coef, friction, clearance,
-                          flange_k, y0, dy, table, g)
+                          flange_k, y0, dy, table, curve, g)
             q_next = Khat_inv @ (hist + g + Ct @ qd_new + Kt @ q_new)
             change = 0.0
             size = 1e-12
@@ -257,9 +264,20 @@ class LateralRun:
 
 
 def simulate(model: LateralModel, guidance: GuidanceModel, speed: float, q0, duration: float,
-             dt: float = 1e-3, qd0=None, tol: float = 1e-10, max_iter: int = 50) -> LateralRun:
-    """Integrate the model on rigid straight track at ``speed`` [m/s] from ``q0`` (and
-    ``qd0``, default at rest relative to the track) for ``duration`` [s]."""
+             dt: float = 1e-3, qd0=None, tol: float = 1e-10, max_iter: int = 50,
+             curvature: float = 0.0, cant_deficiency: float = 0.0,
+             stations=None) -> LateralRun:
+    """Integrate the model on rigid track at ``speed`` [m/s] from ``q0`` (and ``qd0``,
+    default at rest relative to the track) for ``duration`` [s].
+
+    On a curve of constant ``curvature`` [1/m] (positive to the left) the coordinates are
+    in the track-following frame at the model's reference point (limenv.sim.curve): the
+    wheelsets at the ``stations`` x_l [m] ahead of it (default 0; ``rigid_bogie``'s are
+    +-d) see the track's centre line ``kappa x_l^2 / 2`` to the side and its tangent turned
+    by ``kappa x_l``, their creepages the curvature terms of
+    ``limenv.vehicle.guidance.wheelset_guidance_curved``, and every DOF named ``... y`` the
+    lateral force ``-m a_nc`` with ``a_nc = cant_deficiency`` [m/s^2], the uncompensated
+    acceleration ``V^2 kappa - g h / (2 b0)`` (0: balanced cant)."""
     _check_guidance(model, guidance)
     speed = v.positive("speed", speed)
     duration = v.positive("duration", duration)
@@ -279,7 +297,18 @@ def simulate(model: LateralModel, guidance: GuidanceModel, speed: float, q0, dur
                guidance.coefficients, float(guidance.friction),
                float(guidance.flangeway_clearance), float(guidance.flange_stiffness),
                float(geo.y0), float(geo.dy), geo.table)
-    worst = integrate_lateral(mats, q0, qd0, dt, n_steps, speed, contact, tol, max_iter, q_out)
+    kappa = v.in_range("curvature", curvature, -0.02, 0.02)
+    a_nc = v.in_range("cant_deficiency", cant_deficiency, -5.0, 5.0)
+    x_l = (np.zeros(model.n_wheelsets) if stations is None
+           else np.asarray(stations, dtype=float).ravel())
+    if x_l.shape != (model.n_wheelsets,) or not np.all(np.isfinite(x_l)):
+        raise ValueError(f"stations must be {model.n_wheelsets} finite positions in m, got "
+                         f"{stations!r}")
+    offset = np.column_stack([0.5 * kappa * x_l ** 2, kappa * x_l]).ravel()
+    lateral = np.array([name.endswith(" y") for name in model.dof_names])
+    f_curve = -a_nc * (model.M @ lateral.astype(float))
+    worst = integrate_lateral(mats, q0, qd0, dt, n_steps, speed, contact,
+                              (float(kappa), offset, f_curve), tol, max_iter, q_out)
     if worst < 0:
         raise RuntimeError(f"the contact iteration did not converge in {max_iter} iterations "
                            f"at {speed} m/s; reduce dt")
