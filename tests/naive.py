@@ -75,12 +75,89 @@ def model_view(batch) -> SimpleNamespace:
     return SimpleNamespace(**fields)
 
 
+def _frame_offset(alignment, x0, x):
+    """Lateral offset [m] and heading [rad] of the track frame at the station ``x`` relative
+    to the frame at ``x0``, in the linear (small relative angle) kinematics of the model:
+    heading int_x0^x kappa, offset int_x0^x (x - t) kappa(t) dt (the double integral of the
+    curvature by Cauchy's formula), both by adaptive quadrature of the curvature alone."""
+    from scipy.integrate import quad
+
+    inside = [k for k in alignment.x if min(x0, x) < k < max(x0, x)]
+    opts = dict(points=inside or None, epsabs=1e-14, epsrel=1e-13, limit=200)
+    heading = quad(lambda t: float(alignment.curvature(t)), x0, x, **opts)[0]
+    offset = quad(lambda t: (x - t) * float(alignment.curvature(t)), x0, x, **opts)[0]
+    return offset, heading
+
+
+def _twin_coordinates(car, cfg, r0):
+    """Per car coordinate (free, then interface): (motion, station, height, lateral
+    position) read from its name: the dense twin's own map of the car's bodies."""
+    out = []
+    guided = car.creep is not None
+    for i, name in enumerate(list(car.dof_names) + list(car.iface_names)):
+        words = name.split()
+        motion = words[-1]
+        if words[0] == "car":
+            x, z, y = 0.0, r0 + cfg.h3 + cfg.h2 + cfg.h1, 0.0
+        elif words[1] == "bogie":
+            x, z, y = cfg.bogie_offsets()[0 if words[0] == "front" else 1], r0 + cfg.h3, 0.0
+        elif words[0] == "plate":
+            x, z, y = cfg.bogie_offsets()[int(words[1])], 0.0, 0.0
+        elif words[0] == "rail":
+            x, z = cfg.axle_offsets()[int(words[1])], 0.0
+            y = car.contact_half_spacing * (1 if words[2] == "left" else -1)
+        else:  # a wheelset; its interface lateral coordinate on creep contacts: the rail head
+            x, y = cfg.axle_offsets()[int(words[1])], 0.0
+            z = 0.0 if guided and i >= car.n_free else r0
+        out.append((motion, x, z, y))
+    return out
+
+
+def naive_curve_forcing(car, cfg, grid, v, xc):
+    """The curve's generalized forces on one car with its centre at ``xc`` (limenv.sim.curve's
+    definition, f = -M A - K T - C T', evaluated independently): T the offsets of the
+    bodies' track frames from the car centre's frame by quadrature of the curvature
+    (``_frame_offset``), T' by central differences in ``xc``, A the frames' accelerations
+    with gravity in the canted plane."""
+    a, b0, g = grid.alignment, grid.half_spacing, car.gravity
+    coords = _twin_coordinates(car, cfg, grid.wheel_radius)
+
+    def offsets(x0):
+        phi0 = -a.cant_at(x0) / (2 * b0)
+        T = np.zeros(len(coords))
+        frames = {x: _frame_offset(a, x0, x0 + x) for x in {c[1] for c in coords}}
+        for i, (motion, x, z, y) in enumerate(coords):
+            dphi = -a.cant_at(x0 + x) / (2 * b0) - phi0
+            lateral, heading = frames[x]
+            T[i] = {"y": lateral - z * dphi, "roll": dphi, "yaw": heading,
+                    "z": y * dphi}.get(motion, 0.0)
+        return T
+
+    h = 1e-3
+    T = offsets(xc)
+    dT = (offsets(xc + h) - offsets(xc - h)) / (2 * h)
+    A = np.zeros(len(coords))
+    for i, (motion, x, _, _) in enumerate(coords):
+        xb = xc + x
+        if motion == "y":
+            A[i] = v * v * a.curvature(xb) - g * a.cant_at(xb) / (2 * b0)
+        elif motion == "yaw":
+            A[i] = v * v * (a.curvature(xb + h) - a.curvature(xb - h)) / (2 * h)
+    nf, ni = car.n_free, car.n_iface
+    K = np.block([[car.K, car.K_uw], [car.K_uw.T, car.K_ww]])
+    C = np.block([[car.C, car.C_uw], [car.C_uw.T, car.C_ww]])
+    M = np.block([[car.M, np.zeros((nf, ni))], [np.zeros((ni, nf)), car.M_ww]])
+    return -M @ A - K @ T - v * C @ dT
+
+
 class DenseTwin:
     """Reference integrator for simulation 0 of a ``BatchSimulator`` (same inputs)."""
 
     def __init__(self, batch):
         m = model_view(batch)
         self.m = m
+        self.curve = batch.curve  # the alignment (None on straight track)
+        self.vehicle = batch.scenarios[0].vehicle
         self.car = batch.car  # the car's own matrices, not the kernel's condensed ones
         self.n_cars = batch.scenarios[0].n_cars
         self.nf = m.M.shape[1]
@@ -159,6 +236,11 @@ class DenseTwin:
             Kf[qs, qs] += g0.T @ Kww @ g0 + v * g0.T @ Cww @ g1 + v * v * g0.T @ Mww @ g2
             F0[qs] += g0.T @ (car.f_static - Kww @ r[c, :, 0] - Cww @ r[c, :, 1]
                               - Mww @ r[c, :, 2])
+            if self.curve is not None:  # on the car's free rows, and its force on the track
+                xc = m.x_front0[b] + v * t1 + m.car_off[c]
+                f = naive_curve_forcing(car, self.vehicle, self.curve, v, xc)
+                F0[us] += f[:nf]
+                F0[qs] += g0.T @ f[nf:]
         a0, a1, a2 = m.a0, m.a1, m.a2
         Keff = Kf + a0 * Mf + a1 * Cf
         hist = Mf @ (a0 * self.X + a2 * self.Xd + self.Xdd) + Cf @ (a1 * self.X + self.Xd)
@@ -246,8 +328,14 @@ class DenseTwin:
                 ratio = np.where(P > 0.0, P / P0, 0.0)
                 scale = np.stack([ratio ** (2 / 3), ratio ** (2 / 3), ratio, ratio ** (4 / 3)], 1)
                 coef = m.cr_coef[b][w] * scale
+                # on a curve the wheelset's yaw rate relative to the rails: its rate in the
+                # track frame plus the frame's, V kappa
+                kappa = 0.0
+                if self.curve is not None:
+                    xw = m.x_front0[b] + v * self.t + v * m.dt + m.car_off[c] + m.iface_off[iy]
+                    kappa = float(self.curve.alignment.curvature(xw))
                 fy, mz, ql, qr = (float(f) for f in naive_wheelset_guidance(
-                    y, psi, yd, rp @ u1d, v, m.cr_r0, m.cr_b, P[0], P[1], coef[0], coef[1],
+                    y, psi, yd, rp @ u1d + v * kappa, v, m.cr_r0, m.cr_b, P[0], P[1], coef[0], coef[1],
                     m.cr_mu, m.cr_clear, m.cr_kf, m.cr_y0, m.cr_dy, m.cr_table))
                 new = np.array([fy + m.cr_damp[b][w, 0] * yd, mz + m.cr_damp[b][w, 1] * (rp @ u1d)])
                 old = self.cr_f[c, 2 * w:2 * w + 2]

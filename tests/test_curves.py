@@ -196,3 +196,22 @@ def test_tight_curve_flange_contact_and_nadal():
     mu, d = CreepContact().friction, math.radians(70.0)
     nadal = (math.tan(d) - mu) / (1 + mu * math.tan(d))
     assert qp[0] < qp[1] < qp[2] < nadal
+
+
+# -- the dense twin on a curve with a transition -------------------------------------------
+
+@pytest.mark.parametrize("contact", ["rigid", "creep"])
+def test_kernel_equals_dense_twin_on_a_transition(contact):
+    """Two cars on a rough track entering a 40 m transition into R = 200 m with 100 mm cant
+    (the front car in the transition, the rear one on the tangent, the axles reaching the
+    bridge): the kernel (the curve's table at the car centres, interpolated, added to the
+    condensed car) and the dense twin (the forcing from exact plane poses of the frames,
+    the full matrices) agree to 1e-6 relative (the table's linear interpolation over the
+    0.1 m cells in which a body passes a knot of the alignment)."""
+    from test_sim_kernel import _against_dense_twin
+
+    al = Alignment(np.array([-200.0, -35.0, 5.0, 300.0]),
+                   np.array([0.0, 0.0, 1 / 200.0, 1 / 200.0]), np.array([0.0, 0.0, 0.1, 0.1]))
+    out, b = _against_dense_twin(contact, {}, lambda out, b, twin: None, steps=150,
+                                 rel=1e-6, alignment=al)
+    assert np.abs(b.state.u[0, 0, :3]).max() > 1e-4  # the curve moved the front car body

@@ -41,7 +41,8 @@ def test_kernel_equals_dense_twin(paper_batch):
     assert diff_u < 1e-9 * scale_u
 
 
-def _against_dense_twin(contact: str, forces: dict, compare, steps: int = 300):
+def _against_dense_twin(contact: str, forces: dict, compare, steps: int = 300,
+                        rel: float = 1e-9, **scenario):
     """Steps the kernel and its dense twin side by side on a rough short-wave track (2 cars,
     tight tolerances on every iteration), ``compare(out, batch, twin)`` after each step;
     asserts the states agree to 1e-9 relative and the first car's axles reached the bridge;
@@ -50,7 +51,7 @@ def _against_dense_twin(contact: str, forces: dict, compare, steps: int = 300):
 
     b = BatchSimulator([Scenario(speed_kmh=80.0, run_in=3.0, n_cars=2, contact=contact,
                                  band=(0.3, 80.0), short_wave="sato_rough", lim_tol=1e-12,
-                                 hertz=HertzContact(tol=1e-12))])
+                                 hertz=HertzContact(tol=1e-12), **scenario)])
     b.reset(0, np.random.default_rng(3))
     twin = DenseTwin(b)
     currents = np.ones(b.n_motors)
@@ -68,8 +69,8 @@ def _against_dense_twin(contact: str, forces: dict, compare, steps: int = 300):
         compare(out, b, twin)
     assert b.state.status[0] == 0
     assert out[0, 0, b.layout.x_front] > 3.0  # the front car's axles are on the bridge
-    assert diff_q < 1e-9 * scale_q
-    assert diff_u < 1e-9 * scale_u
+    assert diff_q < rel * scale_q
+    assert diff_u < rel * scale_u
     return out, b
 
 

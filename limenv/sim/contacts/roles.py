@@ -28,9 +28,11 @@ Arguments beyond ``cs, cp, cst, cw``:
   interface indices (y, roll, z), the contact half spacing [m] and the irregularity table.
 - ``contact_apply(..., ws_iface, ubar, fc)``.
 - ``contact_update(..., kin)`` with ``kin = (u1, u, ud, w1, gq, wc, onb, rslope, v, a1,
-  ws_iface)``: the iterate's car DOF, the previous step's DOF and velocities, the interface
-  displacements, ``G q`` and its slope, the track input, the on-bridge flags, the
-  irregularity slopes, the speed and Newmark's ``a1``.
+  ws_iface, kappa)``: the iterate's car DOF, the previous step's DOF and velocities, the
+  interface displacements, ``G q`` and its slope, the track input, the on-bridge flags, the
+  irregularity slopes, the speed, Newmark's ``a1``, the wheelset interface indices and the
+  track curvature at each wheelset (n_cars, n_ws; zero on straight track,
+  ``limenv.sim.curve``).
 - ``contact_outputs(..., u, fk, ws_iface, half_spacing, P_static, row, lay)``: the car DOF
   and the interface forces of the accepted step, the static wheel loads, the output row
   and its ``Layout``.

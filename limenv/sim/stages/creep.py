@@ -8,7 +8,9 @@ nonzeros ``cr_cols``, ``cr_vals``): its lateral displacement at the contacts
     psi  = rows[2w+1] . u - dr_y/dx - dY/dx (alignment and deck lateral slopes)
     y'   = rows[2w] . u' - w_y',   psi' = rows[2w+1] . u'
 
-with ``u' = a1 (u_{n+1} - u_n) - u'_n`` (Newmark). The guidance forces of both wheels
+with ``u' = a1 (u_{n+1} - u_n) - u'_n`` (Newmark). On a curve the coordinates are in the
+track-following frame and the creepages carry the curvature ``kappa`` at the wheelset
+(``kin``'s last entry; ``limenv.vehicle.guidance.wheelset_guidance_curved``). The guidance forces of both wheels
 (``limenv.vehicle.guidance.wheelset_guidance``) use the Hertz forces of the current iterate
 as normal loads, Kalker's coefficients scaled from the static loads as ``(P/P0)^(2/3)``
 (f11, f22), ``P/P0`` (f23), ``(P/P0)^(4/3)`` (f33). The car matrices hold the linear creep
