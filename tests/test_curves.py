@@ -212,6 +212,6 @@ def test_kernel_equals_dense_twin_on_a_transition(contact):
 
     al = Alignment(np.array([-200.0, -35.0, 5.0, 300.0]),
                    np.array([0.0, 0.0, 1 / 200.0, 1 / 200.0]), np.array([0.0, 0.0, 0.1, 0.1]))
-    out, b = _against_dense_twin(contact, {}, lambda out, b, twin: None, steps=150,
+    out, b = _against_dense_twin(contact, {}, lambda out, b, twin: None,
                                  rel=1e-6, alignment=al)
     assert np.abs(b.state.u[0, 0, :3]).max() > 1e-4  # the curve moved the front car body

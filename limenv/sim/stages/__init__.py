@@ -42,8 +42,8 @@ adds a stamp of every compiled source of the package, so editing a stage recompi
 
 from limenv.sim.stages.car import actuator_lag, apply_lim_forces, car_response, car_rhs
 from limenv.sim.stages.contact import apply_contact_forces, contact_forces, contact_input
-from limenv.sim.stages.curve import curve_input, curve_outputs
 from limenv.sim.stages.creep import apply_creep_forces, creep_forces, creep_wheel_outputs
+from limenv.sim.stages.curve import curve_input, curve_outputs
 from limenv.sim.stages.lim import lim_forces
 from limenv.sim.stages.modal import assemble_modal, modal_load, modal_solve
 from limenv.sim.stages.newmark import newmark_history, newmark_update
