@@ -52,8 +52,11 @@ SAMPLES = {
     "lim_tol": 1e-6, "plate_follows_track": False, "contact": "hertz",
     "hertz": HertzContact(wheel_radius=0.4), "creep": CreepContact(friction=0.2),
     "bridge": BridgeConfig(n_modes=12), "vehicle": VehicleConfig(car_body_mass=30000.0),
+    "curve_radius": -250.0, "cant": 40.0, "transition": 20.0,
 }
 TARGET = Scenario(**SAMPLES)
+# the alignment replaces the one curve's fields: sampled on its own
+ALIGNMENT_CSV = "station_m,curvature_1_per_m,cant_m\n-500,0,0\n0,0.004,0.08\n900,0.004,0.08\n"
 
 
 def _changed(config) -> dict:
@@ -64,13 +67,29 @@ def _changed(config) -> dict:
 
 
 def test_the_samples_name_every_field_away_from_the_default_presets():
-    assert set(SAMPLES) == {f.name for f in dataclasses.fields(Scenario)} == set(FIELD_SPECS)
+    assert (set(SAMPLES) | {"alignment"} == {f.name for f in dataclasses.fields(Scenario)}
+            == set(FIELD_SPECS))
     for name, value in SAMPLES.items():
         assert value not in (getattr(PAPER_LITERAL, name), getattr(TRAINING_TASK, name)), name
 
 
+def test_the_alignment_is_reachable_from_the_keywords_and_options(tmp_path):
+    path = tmp_path / "alignment.csv"
+    path.write_text(ALIGNMENT_CSV)
+    target = Scenario(alignment=str(path))
+    assert target.alignment is not None and target.alignment != PAPER_LITERAL.alignment
+    for preset in PRESET_NAMES:
+        kwargs = {"alignment": str(path), "preset": preset, "curve_radius": float("inf"),
+                  "cant": 0.0, "transition": 0.0}
+        assert EnvConfig.from_kwargs(kwargs).scenario.alignment == target.alignment
+        args = build_parser().parse_args(["simulate", "--alignment", str(path), "--preset",
+                                          preset, "--curve-radius", "inf", "--cant", "0",
+                                          "--transition", "0"])
+        assert scenario_of(args).alignment == target.alignment
+
+
 def test_every_field_is_reachable_from_the_environment_keywords():
-    assert set(SCENARIO_KEYWORDS.values()) | set(SAMPLED_FIELDS) == set(SAMPLES)
+    assert set(SCENARIO_KEYWORDS.values()) | set(SAMPLED_FIELDS) == set(SAMPLES) | {"alignment"}
     assert set(SCENARIO_KEYWORDS) <= set(KEYWORDS) and set(SAMPLED_FIELDS) <= set(KEYWORDS)
     keyword = {name: key for key, name in SCENARIO_KEYWORDS.items()}
     kwargs = {keyword.get(name, name): value for name, value in SAMPLES.items()}
@@ -99,7 +118,7 @@ def test_every_field_is_reachable_from_the_simulate_options():
 
 def test_every_field_is_reachable_from_the_sweep_keys():
     config_names = {name for name, _sub in CONFIG_FIELDS.values()}
-    assert set(SCENARIO_FIELDS.values()) | config_names == set(SAMPLES)
+    assert set(SCENARIO_FIELDS.values()) | config_names == set(SAMPLES) | {"alignment"}
     assert {"lim_tol", "plate_follows_track", "n_modes", "hertz.wheel_radius",
             "creep.friction", "vehicle.car_body_mass"} <= set(PARAMETER_KEYS)
     inverse = {name: key for key, name in SCENARIO_FIELDS.items()}
@@ -120,7 +139,8 @@ def test_shared_fields_are_the_specs_and_the_lim():
     """The fields a batch's compiled arrays depend on (the list the solver had by hand)."""
     assert set(SHARED_FIELDS) == {"bridge", "n_cars", "dt", "run_in", "run_out", "taper",
                                   "lim", "actuator_tau", "lim_tol", "plate_follows_track",
-                                  "contact", "hertz", "creep"}
+                                  "contact", "hertz", "creep", "curve_radius", "cant",
+                                  "transition", "alignment"}
 
 
 # -- presets: the defaults the entry points had before them (literal, from their code) ----

@@ -15,6 +15,13 @@ environment's ``preset`` and card); the given fields then replace the preset's:
   bridge on the creep contact (its reward and costs use Q/P and dP/P, which the creep
   contact takes from the wheels' own forces and bounds), actuators lagged by
   ``ACTUATOR_TAU``. The default of ``gym.make("LimBridge-v0")``.
+- ``paper_case_curved`` (``PAPER_CASE_CURVED``): the paper case's track and train on the
+  paper's three spans laid on a left-hand curve of ``CURVED_RADIUS`` = 300 m with 40 m
+  clothoid transitions either side, canted for the design speed ``CURVED_DESIGN_SPEED_KMH``
+  = 55 km/h (equilibrium cant ``2 b0 V^2 / (g R)`` = 118.4 mm, within the metros' 120 mm;
+  at the paper's 70 km/h that leaves 73 mm cant deficiency), on the creep contact, whose
+  wheelsets take their offset, angle of attack and flange contact on the curve
+  (docs/CURVES.md).
 """
 
 from __future__ import annotations
@@ -27,9 +34,18 @@ PAPER_LITERAL = Scenario()
 PAPER_CASE = Scenario(actuator_tau=ACTUATOR_TAU, contact="hertz", band=(0.1, 80.0),
                       short_wave="sato")
 TRAINING_TASK = Scenario(actuator_tau=ACTUATOR_TAU, contact="creep")
+CURVED_RADIUS = 300.0  # [m]
+CURVED_DESIGN_SPEED_KMH = 55.0  # the speed the curve's cant balances [km/h]
+_B0 = PAPER_CASE.creep.half_spacing
+CURVED_CANT_MM = round(1e3 * 2 * _B0 * (CURVED_DESIGN_SPEED_KMH / 3.6) ** 2
+                       / (PAPER_CASE.vehicle.gravity * CURVED_RADIUS), 1)
+PAPER_CASE_CURVED = Scenario(actuator_tau=ACTUATOR_TAU, contact="creep", band=(0.1, 80.0),
+                             short_wave="sato", curve_radius=CURVED_RADIUS,
+                             cant=CURVED_CANT_MM, transition=40.0)
 
 PRESETS: dict[str, Scenario] = {"paper_literal": PAPER_LITERAL, "paper_case": PAPER_CASE,
-                                "training_task": TRAINING_TASK}
+                                "training_task": TRAINING_TASK,
+                                "paper_case_curved": PAPER_CASE_CURVED}
 PRESET_NAMES = tuple(PRESETS)
 DEFAULT_PRESET = "paper_literal"  # Scenario()'s own defaults
 
