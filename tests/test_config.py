@@ -191,7 +191,8 @@ def test_a_bad_keyword_names_it_and_lists_the_accepted_ones():
     for name in ("preset", "lim_tol", "plate_follows_track", "sim_dt", "contact"):
         assert name in str(err.value)
     with pytest.raises(ValueError, match=r"^preset must be one of 'paper_literal', "
-                                         r"'paper_case', 'training_task'; got 'paper'"):
+                                         r"'paper_case', 'training_task', "
+                                         r"'paper_case_curved'; got 'paper'"):
         EnvConfig.from_kwargs({"preset": "paper"})
     with pytest.raises(ValueError, match=r"preset must be one of .*; got 'paper'"):
         parse_sweep({"seeds": [1], "preset": "paper", "parameters": {"speed_kmh": [70.0]}})
