@@ -8,7 +8,9 @@ nonzeros ``cr_cols``, ``cr_vals``): its lateral displacement at the contacts
     psi  = rows[2w+1] . u - dr_y/dx - dY/dx (alignment and deck lateral slopes)
     y'   = rows[2w] . u' - w_y',   psi' = rows[2w+1] . u'
 
-with ``u' = a1 (u_{n+1} - u_n) - u'_n`` (Newmark). The guidance forces of both wheels
+with ``u' = a1 (u_{n+1} - u_n) - u'_n`` (Newmark). On a curve the coordinates are in the
+track-following frame and the creepages carry the curvature ``kappa`` at the wheelset
+(``kin``'s last entry; ``limenv.vehicle.guidance.wheelset_guidance_curved``). The guidance forces of both wheels
 (``limenv.vehicle.guidance.wheelset_guidance``) use the Hertz forces of the current iterate
 as normal loads, Kalker's coefficients scaled from the static loads as ``(P/P0)^(2/3)``
 (f11, f22), ``P/P0`` (f23), ``(P/P0)^(4/3)`` (f33). The car matrices hold the linear creep
@@ -33,7 +35,7 @@ import numpy as np
 from numba import njit
 
 from limenv.sim.stages.contact import apply_contact_forces
-from limenv.vehicle.guidance import wheelset_guidance
+from limenv.vehicle.guidance import wheelset_guidance_curved
 
 
 @njit(cache=True, inline="always")
@@ -80,7 +82,7 @@ def creep_forces(cs, cp, cst, cw, kin):
     right); returns the largest change of ``cst.g`` relative to the wheel's static load (the
     yaw moment over ``b``). ``cs``, ``cp``, ``cst``, ``cw``: the creep contact's tuples
     (``limenv.sim.contacts.creep``), the Hertz forces ``cw.P`` of the current iterate."""
-    u1, u, ud, w1, gq, wc, onb, rslope, v, a1, ws_iface = kin
+    u1, u, ud, w1, gq, wc, onb, rslope, v, a1, ws_iface, kappa = kin
     # every array this stage writes is taken out of its tuple first: a write through an
     # attribute of a tuple that the step built (``row_view``) does not reach the array
     cr_cols, cr_vals, cr_f, cr_c, cr_Q, b = cp.cols, cp.vals, cst.g, cw.c, cw.Q, cs.b
@@ -110,9 +112,9 @@ def creep_forces(cs, cp, cst, cw, kin):
             _scaled(cp.coef[w, 1], PR, cp.P0[w, 1], cr_c[1])
             cr_y[c, w] = y
             cr_psi[c, w] = p_u - slope
-            fy, mz, ql, qr = wheelset_guidance(y, p_u - slope, yd, pd, v, cs.r0, b, PL, PR,
-                                               cr_c[0], cr_c[1], cs.mu, cs.clear, cs.kf,
-                                               cs.y0, cs.dy, cs.table)
+            fy, mz, ql, qr = wheelset_guidance_curved(
+                y, p_u - slope, yd, pd, v, cs.r0, b, PL, PR, cr_c[0], cr_c[1], cs.mu, cs.clear,
+                cs.kf, cs.y0, cs.dy, cs.table, kappa[c, w])
             gy = cr_f[c, ky] - (fy + cp.damp[w, 0] * yd)
             gp = cr_f[c, kp] - (mz + cp.damp[w, 1] * pd)
             dy_ = -(cp.J[w, 0, 0] * gy + cp.J[w, 0, 1] * gp)
