@@ -56,13 +56,15 @@ def test_car_body_bounce_and_pitch_on_secondary_stage():
     car = build_car(STIFF_PRIMARY)
     assert dominant_frequency(car, "car body z") == pytest.approx(math.sqrt(4 * K2V / MC), rel=0.01)
     assert dominant_frequency(car, "car body pitch") == pytest.approx(
-        math.sqrt(4 * K2V * S**2 / JCY), rel=0.01)
+        math.sqrt((4 * K2V * S**2 - MC * 9.81 * H1) / JCY), rel=0.01)  # -W h1: gravity
 
 
 def test_car_body_lateral_roll_on_secondary_stage():
     car = build_car(STIFF_PRIMARY)
-    # lateral springs h1 below the CG: elongation y + h1 roll; roll also from k2v at +-b
-    lower, upper = two_dof_omegas(4 * K2H, 4 * K2H * H1, 4 * K2H * H1**2 + 4 * K2V * B2**2, MC, JCX)
+    # lateral springs h1 below the CG: elongation y + h1 roll; roll also from k2v at +-b, and
+    # -W h1 from the weight carried on the springs h1 below the CG (gravity_stiffness)
+    lower, upper = two_dof_omegas(4 * K2H, 4 * K2H * H1,
+                                  4 * K2H * H1**2 + 4 * K2V * B2**2 - MC * 9.81 * H1, MC, JCX)
     lam = np.sqrt(scipy.linalg.eigh(car.K, car.M, eigvals_only=True))
     assert lam[0] == pytest.approx(lower, rel=0.01)
     assert dominant_frequency(car, "car body roll") == pytest.approx(upper, rel=0.01)

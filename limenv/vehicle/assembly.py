@@ -131,3 +131,81 @@ def assemble(bodies: Sequence[RigidBody], springs: Sequence[SpringDamper], n_coo
         G = np.asarray(block.rows, dtype=float)
         K += G.T @ np.asarray(block.matrix, dtype=float) @ G
     return Assembly(M=M, C=C, K=K)
+
+
+def _rotation_rows(body: RigidBody, n_coords: int) -> np.ndarray:
+    """(3, n_coords) map from q to the body's small rotation vector (roll, pitch, yaw)."""
+    iy, iroll, iyaw, iz, ipitch = body.coords
+    R = np.zeros((3, n_coords))
+    for row, idx in ((0, iroll), (1, ipitch), (2, iyaw)):
+        if idx >= 0:
+            R[row, idx] = 1.0
+    return R
+
+
+def _translation_rows(body: RigidBody, n_coords: int) -> np.ndarray:
+    """(3, n_coords) map from q to the displacement (dx, dy, dz) of the body's CG."""
+    return body.point_rows((0.0, 0.0, 0.0), n_coords)
+
+
+def _double_cross(n: np.ndarray, p: np.ndarray) -> np.ndarray:
+    """A with A[i, j] = n . (e_i x (e_j x p)): n . (u x (v x p)) = u^T A v."""
+    e = np.eye(3)
+    return np.array([[n @ np.cross(e[i], np.cross(e[j], p)) for j in range(3)]
+                     for i in range(3)])
+
+
+def preload_stiffness(springs: Sequence[SpringDamper], tensions, n_coords: int) -> np.ndarray:
+    """Geometric stiffness of spring-dampers carrying a static force (their preload).
+
+    A spring measures its elongation in the frame of its body ``b`` (the body it stands
+    on: the bogie for a secondary spring, the wheelset for a primary one), so that its
+    preload turns with that body. With the small rotation vectors theta_a, theta_b
+    (rotation matrices R = I + Theta + Theta^2/2, Theta v = theta x v), the CG displacements
+    c_a, c_b and the attachment points coinciding in the static state, the exact elongation
+    e = n . (R_b^T (x_a - x_b)) expands to second order as
+
+        e = r . q + n . (Theta_a^2 p_a / 2 + Theta_b^2 p_b / 2 - Theta_b Theta_a p_a
+                         - Theta_b (c_a - c_b)),
+
+    r . q the linear elongation of ``SpringDamper.row``. With the static tension T (k times
+    the static elongation; negative in compression), the spring's potential T e adds
+    T * Hessian(e_2) to the stiffness; the first-order part T r . q balances gravity in the
+    static state (gravity's potential m g z_CG is linear in the coordinates and adds no
+    stiffness itself). For a vertical spring carrying a load P (T = -P) at h_a below the
+    CG of the body above and h_b above the CG of the body below this gives:
+
+    - roll and pitch of the body above: -P h_a (the destabilising "pendulum" term);
+    - roll coupling of the two bodies: +P h_a; a body's own roll under a load from above
+      is cancelled by the turning of the spring with it (no net term for b's roll alone
+      besides +P h_b, the lowering of the load point);
+    - lateral: the load turns with body b, so body a is pushed by -P theta_b,roll (the
+      lateral component of the weight it carries on a tilted support) and body b by the
+      opposite force, with the moment P (y_a - y_b) on b.
+
+    The matrix is symmetric (the potential's Hessian). ``tensions`` [N] gives T per spring.
+    """
+    tensions = np.asarray(tensions, dtype=float)
+    if tensions.shape != (len(springs),):
+        raise ValueError(f"tensions must have shape ({len(springs)},), got {tensions.shape}")
+    n_coords = v.integer("n_coords", n_coords, 1)
+    K = np.zeros((n_coords, n_coords))
+    e = np.eye(3)
+    for spring, T in zip(springs, tensions, strict=True):
+        if T == 0.0:
+            continue
+        n = np.asarray(spring.direction, dtype=float)
+        pa = np.asarray(spring.point_a, dtype=float)
+        pb = np.asarray(spring.point_b, dtype=float)
+        Ra = _rotation_rows(spring.body_a, n_coords)
+        Rb = _rotation_rows(spring.body_b, n_coords)
+        dC = _translation_rows(spring.body_a, n_coords) - _translation_rows(spring.body_b,
+                                                                            n_coords)
+        X = np.array([[n @ np.cross(e[i], e[j]) for j in range(3)] for i in range(3)])
+        P1 = Ra.T @ _double_cross(n, pa) @ Ra
+        P2 = Rb.T @ _double_cross(n, pb) @ Rb
+        P3 = Rb.T @ _double_cross(n, pa) @ Ra
+        P4 = Rb.T @ X @ dC
+        H = 0.5 * (P1 + P1.T) + 0.5 * (P2 + P2.T) - (P3 + P3.T) - (P4 + P4.T)
+        K += T * H
+    return K

@@ -29,6 +29,7 @@ from limenv.vehicle.assembly import (
     RigidBody,
     SpringDamper,
     assemble,
+    preload_stiffness,
 )
 from limenv.vehicle.config import VehicleConfig
 
@@ -128,22 +129,17 @@ def sway_and_yaw_modes(placed: list[tuple[RigidBody, float]], n_free: int) -> np
     return modes
 
 
-def _static_interface_forces(asm: Assembly, n_free: int, load_u: np.ndarray,
-                             load_w: np.ndarray, free_modes: np.ndarray | None = None
-                             ) -> np.ndarray:
-    """Force on the track in static equilibrium on a rigid track (w = 0) under external loads
-    load_u on the free and load_w on the prescribed bodies: solve K u_s = load_u; each prescribed
-    body passes its own load and the suspension force -K_uw^T u_s on to the track.
+def _static_displacement(asm: Assembly, n_free: int, load_u: np.ndarray,
+                         free_modes: np.ndarray | None = None) -> np.ndarray:
+    """The free DOF's static displacement u_s (K u_s = load_u) on a rigid track (w = 0).
 
     free_modes (n_free, r): a basis of the null space of K (motions with no static stiffness,
     ``sway_and_yaw_modes``). The equilibrium then exists only for loads that do no work on them
     (checked) and holds for u_s plus any of them; the bordered system
-    [[K, N], [N^T, 0]] [u_s, lam] = [load_u, 0] picks the one with N^T u_s = 0. The force on the
-    track does not depend on the choice: the modes strain no spring (K_uw^T N = 0)."""
+    [[K, N], [N^T, 0]] [u_s, lam] = [load_u, 0] picks the one with N^T u_s = 0."""
     blocks = asm.partition(n_free)
     if free_modes is None:
-        u_static = np.linalg.solve(blocks["K"], load_u)
-        return load_w - blocks["K_uw"].T @ u_static
+        return np.linalg.solve(blocks["K"], load_u)
     N = np.asarray(free_modes, dtype=float)
     work = N.T @ load_u
     scale = np.linalg.norm(load_u) * np.linalg.norm(N, axis=0)
@@ -153,8 +149,72 @@ def _static_interface_forces(asm: Assembly, n_free: int, load_u: np.ndarray,
     r = N.shape[1]
     N = N * np.abs(blocks["K"]).max()  # the constraint rows on the scale of K
     bordered = np.block([[blocks["K"], N], [N.T, np.zeros((r, r))]])
-    u_static = np.linalg.solve(bordered, np.concatenate([load_u, np.zeros(r)]))[:n_free]
-    return load_w - blocks["K_uw"].T @ u_static
+    return np.linalg.solve(bordered, np.concatenate([load_u, np.zeros(r)]))[:n_free]
+
+
+def _static_interface_forces(asm: Assembly, n_free: int, load_u: np.ndarray,
+                             load_w: np.ndarray, free_modes: np.ndarray | None = None
+                             ) -> np.ndarray:
+    """Force on the track in static equilibrium on a rigid track (w = 0) under external loads
+    load_u on the free and load_w on the prescribed bodies: the static displacement u_s
+    (``_static_displacement``, with the free modes if any); each prescribed body passes its
+    own load and the suspension force -K_uw^T u_s on to the track. The force on the track
+    does not depend on the free modes' share of u_s: they strain no spring (K_uw^T N = 0)."""
+    u_static = _static_displacement(asm, n_free, load_u, free_modes)
+    return load_w - asm.partition(n_free)["K_uw"].T @ u_static
+
+
+def lim_attraction(bogies, plates, force: float) -> list[tuple[SpringDamper, float]]:
+    """The static LIM attraction as preloaded elements (tension ``force``) from each bogie's
+    centre to its plate, along the plate's normal: the attraction turns with the plate's
+    roll and pulls the bogie towards the high side of a tilted plate (``gravity_stiffness``).
+    The model's motor acts at the bogie's CG (limenv.lim.gap_variables), so no moment arm."""
+    up = (0.0, 0.0, 1.0)
+    return [(SpringDamper(f"lim attraction {m}", bogie, (0.0, 0.0, 0.0), plate,
+                          (0.0, 0.0, 0.0), up, 0.0, 0.0), float(force))
+            for m, (bogie, plate) in enumerate(zip(bogies, plates, strict=True))]
+
+
+def gravity_stiffness(asm: Assembly, springs, n_free: int, load_u: np.ndarray,
+                      extra=(), free_modes: np.ndarray | None = None) -> np.ndarray:
+    """Gravitational (geometric) stiffness of the car over all coordinates q: the static
+    forces of the suspension springs ``springs`` in equilibrium on a rigid, perfect track
+    under the loads ``load_u`` (gravity and the static LIM attraction on the free DOF), plus
+    the ``extra`` (element, tension) pairs, each turned with the body it stands on
+    (limenv.vehicle.assembly.preload_stiffness, where the terms are derived).
+
+    Gravity enters the coordinates of this model (displacements of the CGs in fixed axes)
+    only through these preloads: its potential sum m g z_CG is linear in them. For the
+    Table 1 car this gives, with W_c the car-body weight, W_t a bogie's, F_0 a motor's
+    attraction and theta the roll angles:
+
+    - car-body roll and pitch: -W_c h1 (the car body stands on the secondary springs h1
+      below its CG), its roll coupled to each bogie's roll by +W_c h1 / 2;
+    - car-body lateral: -W_c (theta_front bogie + theta_rear bogie) / 2 (the weight turns
+      with the bogies it stands on), the opposite force on the bogies;
+    - bogie roll: +W_c h2 / 2 (the car-body load lowered by the bogie's roll) and
+      -(W_c / 2 + W_t + F_0) h3 (the bogie on the primary springs, h3 below its CG), its
+      roll coupled to its wheelsets' by (W_c / 2 + W_t + F_0) h3 / 2 each;
+    - bogie lateral: -(W_c / 2 + W_t + F_0) theta_wheelsets / 2 each (the load it carries
+      turns with the wheelsets) and +F_0 theta_plate (the attraction normal to the plate);
+    - the wheelsets: the opposite forces and the moments; the wheelset's own
+      gravitational stiffness on its rails (contact angles) is the creep contact's
+      (limenv.vehicle.guidance), the Hertz springs and the rail pads carry none here.
+
+    On a track rolled by theta (a cross-level) the whole car rolled with it leaves the
+    springs unstrained, but the loads then have lateral components along the tilted
+    supports: the car moves to the low side on its lateral springs, until their shear
+    carries W theta, and rolls further on its suspension (the -W h terms). ``free_modes``:
+    the motions without static stiffness (``_static_displacement``), which strain no spring.
+    """
+    u_static = _static_displacement(asm, n_free, load_u, free_modes)
+    q_static = np.zeros(asm.K.shape[0])
+    q_static[:n_free] = u_static
+    n = asm.K.shape[0]
+    tensions = [s.stiffness * float(s.row(n) @ q_static) for s in springs]
+    elements = list(springs) + [e for e, _ in extra]
+    tensions += [t for _, t in extra]
+    return preload_stiffness(elements, tensions, n)
 
 
 def _lim_car_bodies(cfg: VehicleConfig, load: str):
@@ -261,7 +321,6 @@ def build_car(cfg: VehicleConfig | None = None, load: str = "AW2",
                            [CoordinateStiffness(f"lim {m}", G, J) for m, G in enumerate(gap_rows)])
     else:
         asm_dyn = asm
-    blocks = asm_dyn.partition(n_free)
 
     g = cfg.gravity
     f0 = cfg.lim.design_force  # static attraction at the design gap, rated current
@@ -276,6 +335,9 @@ def build_car(cfg: VehicleConfig | None = None, load: str = "AW2",
     for bogie, plate in zip(bogies, plates, strict=True):
         lim_u[bogie.coords[3]] -= f0  # attraction pulls the bogie down (docs/MODEL.md)
         lim_w[plate.coords[3] - n_free] += f0  # ... and the plate (deck) up
+    K_gravity = gravity_stiffness(asm, springs, n_free, gravity_u + lim_u,
+                                  lim_attraction(bogies, plates, f0))
+    blocks = Assembly(M=asm_dyn.M, C=asm_dyn.C, K=asm_dyn.K + K_gravity).partition(n_free)
     # static forces from the springs alone (K without the LIM tangent)
     f_static = _static_interface_forces(asm, n_free, gravity_u + lim_u, gravity_w + lim_w)
     f_gravity = _static_interface_forces(asm, n_free, gravity_u, gravity_w)

@@ -22,13 +22,15 @@ import dataclasses
 
 import numpy as np
 
-from limenv.vehicle.assembly import RigidBody, SpringDamper, assemble
+from limenv.vehicle.assembly import Assembly, RigidBody, SpringDamper, assemble
 from limenv.vehicle.car import (
     CarModel,
     _lim_car_bodies,
     _lim_car_springs,
     _static_interface_forces,
     build_car,
+    gravity_stiffness,
+    lim_attraction,
     sway_and_yaw_modes,
 )
 from limenv.vehicle.config import VehicleConfig
@@ -88,6 +90,7 @@ def elastic_car(cfg: VehicleConfig | None, load: str, contact: HertzContact | No
     P0 = np.asarray(rigid.static_wheel_loads, dtype=float)
     k_h0 = contact.tangent_stiffness(P0)
     springs = _lim_car_springs(cfg, body, bogies, wheelsets)
+    suspension = list(springs)  # the preloaded springs of gravity_stiffness
     contacts = []
     for l in range(n_ws):
         for s, (side, sy) in enumerate(SIDES):
@@ -122,6 +125,11 @@ def elastic_car(cfg: VehicleConfig | None, load: str, contact: HertzContact | No
                   *zip(wheelsets, cfg.axle_offsets(), strict=True)]
         free_modes = sway_and_yaw_modes(placed, n_free)
     f_static = _static_interface_forces(asm, n_free, gravity_u + lim_u, lim_w, free_modes)
+    asm = Assembly(M=asm.M, C=asm.C,
+                   K=asm.K + gravity_stiffness(asm, suspension, n_free, gravity_u + lim_u,
+                                               lim_attraction(bogies, plates,
+                                                              cfg.lim.design_force),
+                                               free_modes))
 
     extra = [f"wheelset {l} {m}" for l in range(n_ws) for m in ("z", "roll")]
     extra += [f"rail {l} {side} z" for l in range(n_ws) for side, _ in SIDES]
