@@ -47,6 +47,29 @@ def irregularity_at(table, x0, dx, x, comp, v):
     return np.array([val, v * slope, v * v * curv])
 
 
+def naive_track_plane(m, b, xf, w1, out):
+    """The wheel outputs of ``out`` with the lateral forces in the plane of the rails
+    (``Scenario.tilt_gravity``): Q - theta P, theta the deck's roll plus the cross-level."""
+    n_cars = m.car_off.shape[0]
+    P = out["wheel_load"]
+    H = out["lateral_force"].copy()
+    Q = out["wheel_lateral_force"].copy()
+    for c in range(n_cars):
+        for w, (_, k, _) in enumerate(m.ws_iface):
+            theta = w1[c, k]
+            if not m.iface_irr[k]:
+                theta += irregularity_at(m.irr[b], m.irr_x0[b], m.irr_dx,
+                                         xf + m.car_off[c] + m.iface_off[k], 1, 1.0)[0]
+            H[c, w] -= theta * P[c, w].sum()
+            Q[c, w] -= theta * P[c, w]
+    flange = np.where(H >= 0.0, P[..., 0], P[..., 1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out["qp_flange"] = np.where(flange > 0.0, np.abs(H) / flange, np.inf)
+        out["qp_prop"] = np.where(P.sum(-1) > 0.0, np.abs(H) / P.sum(-1), np.inf)
+        out["qp_wheel"] = np.where(P > 0.0, np.abs(Q) / P, np.inf).max(axis=-1)
+    out["lateral_force"], out["wheel_lateral_force"] = H, Q
+
+
 # the contact tuples' fields under the names the twins use (hertz: ct_, creep guidance: cr_)
 CONTACT_NAMES = {
     "shared": {"G": "ct_G", "tol": "ct_tol", "dofs": "ct_dofs", "table": "cr_table", "y0": "cr_y0", "dy": "cr_dy",
@@ -546,5 +569,7 @@ def naive_step(m, b, st, currents, act_cmd):
     _, fk = naive_interface_forces(m, b, q1, fc, G, onb)
     out.update(zip(("wheel_load", "lateral_force", "qp_flange", "qp_prop", "dpp",
                     "wheel_lateral_force", "qp_wheel"), naive_wheel_outputs(m, b, fk), strict=True))
+    if m.tilt_gravity:
+        naive_track_plane(m, b, xf, w1, out)
     state = dict(q=q, qd=qd, qdd=qdd, u=u, ud=ud, udd=udd, f_act=f_act, lim_u=lim_u, lim_w=lim_w)
     return state, out

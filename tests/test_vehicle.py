@@ -65,9 +65,13 @@ def test_car_body_lateral_roll_on_secondary_stage():
     # -W h1 from the weight carried on the springs h1 below the CG (gravity_stiffness)
     lower, upper = two_dof_omegas(4 * K2H, 4 * K2H * H1,
                                   4 * K2H * H1**2 + 4 * K2V * B2**2 - MC * 9.81 * H1, MC, JCX)
-    lam = np.sqrt(scipy.linalg.eigh(car.K, car.M, eigvals_only=True))
-    assert lam[0] == pytest.approx(lower, rel=0.01)
-    assert dominant_frequency(car, "car body roll") == pytest.approx(upper, rel=0.01)
+    lam, phi = scipy.linalg.eigh(car.K, car.M)
+    share = phi**2 * np.diag(car.M)[:, None]
+    share /= share.sum(axis=0)
+    sway = share[car.dof_names.index("car body y")] + share[car.dof_names.index("car body roll")]
+    # gravity's -W h1 lowers the sway so far that the lower mode holds the larger roll share:
+    # the two modes made of car-body lateral and roll motion, whichever dominates each
+    np.testing.assert_allclose(np.sqrt(lam[sway > 0.5]), [lower, upper], rtol=0.01)
 
 
 def test_bogie_bounce_and_pitch_on_primary_stage():
@@ -76,9 +80,17 @@ def test_bogie_bounce_and_pitch_on_primary_stage():
     omega_bounce = math.sqrt((4 * K1V + 2 * K2V) / MT)
     assert dominant_frequency(car, "front bogie z") == pytest.approx(omega_bounce, rel=0.01)
     assert dominant_frequency(car, "rear bogie z") == pytest.approx(omega_bounce, rel=0.01)
-    # the secondary acts at the bogie centre: pitch sees only 4 k1v d^2 (exact, default car)
+    # the secondary acts at the bogie centre: pitch sees only 4 k1v d^2 (exact, default car,
+    # without gravity's terms)
     omega_pitch = math.sqrt(4 * K1V * D**2 / JTY)
-    assert dominant_frequency(build_car(), "front bogie pitch") == pytest.approx(omega_pitch, rel=1e-9)
+    assert dominant_frequency(build_car(tilt_gravity=False), "front bogie pitch") == pytest.approx(
+        omega_pitch, rel=1e-9)
+    # with them: + W_c/2 h2 (the car-body load lowered by the pitch) - (W_c/2 + W_t + F0) h3
+    # (the bogie on the primary springs h3 below its CG); the coupling to the car body's
+    # pitch (W_c/2 h1) shifts it by less than 1e-4
+    p2, p1 = MC * G / 2, MC * G / 2 + MT * G + F0
+    omega_g = math.sqrt((4 * K1V * D**2 + p2 * 0.46 - p1 * 0.085) / JTY)
+    assert dominant_frequency(build_car(), "front bogie pitch") == pytest.approx(omega_g, rel=1e-4)
 
 
 def test_symmetric_bounce_subsystem_exact():
@@ -154,7 +166,7 @@ def _rigid_motions(cfg: VehicleConfig) -> dict[str, np.ndarray]:
 
 def test_rigid_motions_strain_no_spring():
     cfg = VehicleConfig()
-    car = build_car(cfg)
+    car = build_car(cfg, tilt_gravity=False)  # the springs alone (gravity: below)
     K_all = np.block([[car.K, car.K_uw], [car.K_uw.T, car.K_ww]])
     C_all = np.block([[car.C, car.C_uw], [car.C_uw.T, car.C_ww]])
     for name, t in _rigid_motions(cfg).items():
@@ -162,20 +174,32 @@ def test_rigid_motions_strain_no_spring():
         assert np.abs(C_all @ t).max() < 1e-9 * np.abs(C_all).max(), name
         # actuators are internal forces: no work on a rigid motion
         assert np.abs(car.actuator_B.T @ t[:15]).max() < 1e-12, name
-    lim_car = build_car(cfg, include_lim_stiffness=True)
+    lim_car = build_car(cfg, include_lim_stiffness=True, tilt_gravity=False)
     K_lim = np.block([[lim_car.K, lim_car.K_uw], [lim_car.K_uw.T, lim_car.K_ww]])
     for name in ("y", "z", "roll", "yaw"):  # plates follow these, not the pitch
         assert np.abs(K_lim @ _rigid_motions(cfg)[name]).max() < 1e-9 * np.abs(K_lim).max()
+    # gravity's potential is linear in the CG displacements: its stiffness does no work on a
+    # rigid vertical translation (it does on rotations: the loads' lateral components)
+    grav = build_car(cfg)
+    K_g = np.block([[grav.K, grav.K_uw], [grav.K_uw.T, grav.K_ww]]) - K_all
+    assert np.abs(K_g).max() > 1e3
+    assert np.abs(K_g @ _rigid_motions(cfg)["z"]).max() < 1e-9 * np.abs(K_g).max()
 
 
 def test_primary_coupling_pattern():
-    car = build_car()
+    car = build_car(tilt_gravity=False)
     # bogie 0 bounce vs wheelset 0 vertical: 2 springs k1v; bogie pitch: -d * (-k1v) * 2
     assert car.K_uw[8, 2] == pytest.approx(-2 * K1V)
     assert car.K_uw[9, 2] == pytest.approx(2 * K1V * D)
     assert car.K_uw[9, 5] == pytest.approx(-2 * K1V * D)
     assert np.all(car.K_uw[:, 12:] == 0.0)  # plates: no springs without the LIM term
     np.testing.assert_allclose(np.diag(car.M_ww), [MW, 1.12e3, MW] * 4 + [0.0] * 4)
+    # with gravity the plates couple through the attraction F0 along the plate's normal: a
+    # rolled plate pulls its bogie sideways by F0 theta (lim_attraction), nothing else
+    plates = build_car().K_uw[:, 12:]
+    want = np.zeros_like(plates)
+    want[5, 1] = want[10, 3] = -F0  # front / rear bogie y against plate 0 / 1 roll
+    np.testing.assert_allclose(plates, want, atol=1e-6)
 
 
 def test_actuator_map():

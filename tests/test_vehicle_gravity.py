@@ -47,10 +47,9 @@ def test_preload_stiffness_is_the_hessian_of_the_exact_elongation():
     for i in range(10):
         for j in range(10):
             e = np.zeros((4, 10))
-            e[0, i] += h; e[0, j] += h
-            e[1, i] += h; e[1, j] -= h
-            e[2, i] -= h; e[2, j] += h
-            e[3, i] -= h; e[3, j] -= h
+            for r, (si, sj) in enumerate(((h, h), (h, -h), (-h, h), (-h, -h))):
+                e[r, i] += si
+                e[r, j] += sj
             f = [elongation(x) for x in e]
             H[i, j] = (f[0] - f[1] - f[2] + f[3]) / (4 * h * h)
     np.testing.assert_allclose(K, H, atol=1e-5)
@@ -135,24 +134,33 @@ def cross_level_csv(tmp_path_factory):
                                  MeasuredProfile(x, d)))
 
 
-@pytest.mark.parametrize("contact", ["rigid", "hertz"])
+@pytest.mark.parametrize("contact", ["rigid", "hertz", "linear", "creep"])
 def test_static_cross_level_moves_load_to_the_low_rail(cross_level_csv, contact):
     """10 mm cross-level at 10 km/h, the car on the rigid approach (t = 19-20 s, all axles
-    past the ramp): the track-plane lateral force of the wheelsets, sum (H - theta P), is
-    the weight component -W theta (W the car's weight: the LIM attraction lies normal to the
-    plate), and the load transfer sum B (P_R - P_L) is the closed-form roll moment."""
+    past the ramp): the wheelsets' lateral force in the plane of the rails (the outputs'
+    frame with ``tilt_gravity``) sums to the weight component -W theta (W the car's weight:
+    the LIM attraction lies normal to the plate), each wheel's force is in that plane, and
+    the load transfer sum B (P_R - P_L) is the closed-form roll moment. Without
+    ``tilt_gravity`` (the earlier model) the loads stay equal and no lateral force appears."""
     cfg = VehicleConfig()
-    res = Simulator(Scenario(speed_kmh=SPEED, n_cars=1, irregularity=cross_level_csv,
-                             contact=contact)).run(seed=1)
-    t = res.time
-    window = (t > 19.0) & (t < 20.0)
-    P = res.signals["wheel_load"][window].mean(axis=0)[0]  # (4, 2) left, right
-    H = res.signals["lateral_force"][window].mean(axis=0)[0]
     B = cfg.contact_half_spacing
     theta = CROSS_LEVEL / (2 * B)
     W = cfg.car_mass("AW2") * cfg.gravity
-    Q = float(np.sum(H - theta * P.sum(axis=1)))
-    assert Q == pytest.approx(-W * theta, rel=0.03)
+    out = {}
+    for tilt in (True, False):
+        res = Simulator(Scenario(speed_kmh=SPEED, n_cars=1, irregularity=cross_level_csv,
+                                 contact=contact, tilt_gravity=tilt)).run(seed=1)
+        window = (res.time > 19.0) & (res.time < 20.0)
+        out[tilt] = {k: res.signals[k][window].mean(axis=0)[0]
+                     for k in ("wheel_load", "lateral_force", "wheel_lateral_force")}
+    P, H, Q = (out[True][k] for k in ("wheel_load", "lateral_force", "wheel_lateral_force"))
+    assert float(np.sum(H)) == pytest.approx(-W * theta, rel=0.03)
+    if contact != "creep":  # all of H on the flange-side wheel, each in the rail plane
+        np.testing.assert_allclose(Q.sum(axis=1), H, atol=1e-6 * W)
     moment = float(np.sum(B * (P[:, 1] - P[:, 0])))
     assert moment == pytest.approx(_closed_form_roll_moment(cfg, "AW2", theta), rel=0.03)
     assert np.all(P[:, 1] > P[:, 0])
+    if contact != "creep":  # the earlier model: gravity as constant vertical loads only
+        P0, H0 = out[False]["wheel_load"], out[False]["lateral_force"]
+        np.testing.assert_allclose(P0[:, 1], P0[:, 0], rtol=1e-3)
+        assert np.abs(H0).max() < 1e-3 * W * theta

@@ -170,6 +170,7 @@ def build_kernel_model(
     lim_tol: float = LIM_TOL,
     lim_maxit: int = 20,
     plate_follows_track: bool = True,
+    tilt_gravity: bool = False,
 ) -> tuple[SharedModel, PassageModel, np.ndarray, tuple]:
     """Kernel arrays for a batch of simulations (one entry per simulation in ``cars``,
     ``speeds``, ``x_front0``, ``irr_tables``) on the wheel-rail ``contact``. Returns what
@@ -179,7 +180,8 @@ def build_kernel_model(
     ``plate_follows_track``: the reaction plate sits on the same sleepers as the rails, so
     it shares the track's vertical profile and cross-level; without it the plate moves with
     the deck only (paper Eq. 2 read literally) and the whole rail irregularity enters the
-    magnetic gap.
+    magnetic gap. ``tilt_gravity``: the wheels' lateral forces are written in the plane of
+    the rails (``limenv.sim.stages.outputs.track_plane_wheel_outputs``).
     """
     nm = Newmark(dt)
     keep, comp_start = coupled_modes(bridge.track_table.coef)
@@ -238,6 +240,7 @@ def build_kernel_model(
         lim_tol=float(lim_tol),
         lim_maxit=int(lim_maxit),
         irr_dx=float(irr_dx),
+        tilt_gravity=int(bool(tilt_gravity)),
         dt=float(dt), a0=nm.a0, a1=nm.a1, a2=nm.a2,
         lag_coef=1.0 if actuator_tau <= 0.0 else float(-np.expm1(-dt / actuator_tau)),
     )

@@ -246,6 +246,10 @@ class Scenario:
     plate_follows_track: bool = _field(FieldSpec(
         _flag, "flag", "", "the reaction plate shares the rails' profile (see README)",
         shared=True), True)
+    tilt_gravity: bool = _field(FieldSpec(
+        _flag, "flag", "", "gravity on the tilted bodies: the gravitational stiffness of the "
+        "preloaded suspension and LIM attraction, and the wheel forces in the track plane "
+        "(False: constant vertical loads only, the earlier model)", shared=True), True)
     contact: str = _field(FieldSpec(
         _check_contact, "name", "",
         "wheel-rail contact model, one of the registry limenv.sim.contacts (each model's "

@@ -69,6 +69,7 @@ from limenv.sim.stages import (
     newmark_history,
     newmark_update,
     track_input,
+    track_plane_wheel_outputs,
 )
 
 # Status codes written to ``state.status``.
@@ -133,6 +134,7 @@ class SharedModel(NamedTuple):
     lim_tol: float  # relative force tolerance of the LIM iteration
     lim_maxit: int
     irr_dx: float  # irregularity grid spacing [m]
+    tilt_gravity: int  # 1: the wheels' lateral forces in the rail plane (Scenario.tilt_gravity)
     # integrator
     dt: float
     a0: float
@@ -391,6 +393,9 @@ def advance_passage(m, p, st, ws, contact, b, currents, act_cmd, n_sub, out, lay
                          m.t_count, m.t_cols, m.t2_count, m.t2_cols, W.gq, W.fk)
         contact_outputs(cs, cp, cst, cw, S.u, W.fk, m.ws_iface, m.half_spacing, P.P_static, row,
                         lay)
+        if m.tilt_gravity:
+            track_plane_wheel_outputs(xf, m.car_off, m.iface_off, m.ws_iface, m.iface_irr,
+                                      W.w1, P.irr, P.irr_x0, m.irr_dx, row, lay)
         row[lay.lim_iters] = iters
 
         status = STATUS_OK if finite else STATUS_NONFINITE

@@ -71,15 +71,16 @@ def _bridge(cfg):
 
 
 @lru_cache(maxsize=32)
-def _car(contact: str, args: tuple):
-    """The car on the ``contact`` model, built from its ``car_args`` (cached on them)."""
-    return contact_model(contact).build_car(*args)
+def _car(contact: str, args: tuple, tilt_gravity: bool = True):
+    """The car on the ``contact`` model, built from its ``car_args`` and ``tilt_gravity``
+    (cached on them)."""
+    return contact_model(contact).build_car(*args, tilt_gravity=tilt_gravity)
 
 
 def _car_of(s: Scenario):
     """The car of a scenario on its contact (on creep contacts built for its speed and time
     step)."""
-    return _car(s.contact, contact_model(s.contact).car_args(s))
+    return _car(s.contact, contact_model(s.contact).car_args(s), s.tilt_gravity)
 
 
 @lru_cache(maxsize=8)
@@ -148,7 +149,7 @@ class BatchSimulator:
             [zero_irr] * len(scenarios), [self.track_start] * len(scenarios), self.irr_dx,
             self.car_offsets, base.lim, base.dt, base.actuator_tau, contact=self.contact,
             lim_tol=base.lim_tol,
-            plate_follows_track=base.plate_follows_track)
+            plate_follows_track=base.plate_follows_track, tilt_gravity=base.tilt_gravity)
         self.n_motors = self.shared.motor_dofs.shape[0] * base.n_cars
         self.n_actuators = self.passages.B_act.shape[2] * base.n_cars
         self.contact_shared, self.contact_passages = contact_arrays

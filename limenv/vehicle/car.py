@@ -164,6 +164,13 @@ def _static_interface_forces(asm: Assembly, n_free: int, load_u: np.ndarray,
     return load_w - asm.partition(n_free)["K_uw"].T @ u_static
 
 
+def check_flag(name: str, value) -> bool:
+    """A True/False argument (numpy booleans accepted), else a TypeError naming it."""
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    raise TypeError(f"{name} must be True or False, got {value!r}")
+
+
 def lim_attraction(bogies, plates, force: float) -> list[tuple[SpringDamper, float]]:
     """The static LIM attraction as preloaded elements (tension ``force``) from each bogie's
     centre to its plate, along the plate's normal: the attraction turns with the plate's
@@ -300,15 +307,20 @@ def _lim_gap_rows(bogie: RigidBody, plate: RigidBody, n_coords: int) -> np.ndarr
 
 
 def build_car(cfg: VehicleConfig | None = None, load: str = "AW2",
-              include_lim_stiffness: bool = False) -> CarModel:
+              include_lim_stiffness: bool = False, tilt_gravity: bool = True) -> CarModel:
     """Assemble the 15-DOF LIM car of paper Sec. 2.1.2 / Table 1 for a load case.
 
     include_lim_stiffness adds the linearised attraction (negative spring between bogie and
     plate, limenv.lim.linear_stiffness) to K, K_uw, K_ww, for modal analysis 'with LIM'; the
     coupled solver uses the nonlinear force instead and builds the car without it.
+
+    tilt_gravity adds the gravitational stiffness of the tilted bodies (``gravity_stiffness``:
+    the preloads of the suspension and of the LIM attraction turning with the bodies they
+    stand on); without it gravity is only the constant vertical loads.
     """
     cfg = VehicleConfig() if cfg is None else cfg
     v.one_of("load", load, ("AW0", "AW2"))
+    tilt_gravity = check_flag("tilt_gravity", tilt_gravity)
     n_free, n_iface = 15, 16
     n = n_free + n_iface
     body, bogies, wheelsets, plates = _lim_car_bodies(cfg, load)
@@ -335,9 +347,11 @@ def build_car(cfg: VehicleConfig | None = None, load: str = "AW2",
     for bogie, plate in zip(bogies, plates, strict=True):
         lim_u[bogie.coords[3]] -= f0  # attraction pulls the bogie down (docs/MODEL.md)
         lim_w[plate.coords[3] - n_free] += f0  # ... and the plate (deck) up
-    K_gravity = gravity_stiffness(asm, springs, n_free, gravity_u + lim_u,
-                                  lim_attraction(bogies, plates, f0))
-    blocks = Assembly(M=asm_dyn.M, C=asm_dyn.C, K=asm_dyn.K + K_gravity).partition(n_free)
+    if tilt_gravity:
+        K_gravity = gravity_stiffness(asm, springs, n_free, gravity_u + lim_u,
+                                      lim_attraction(bogies, plates, f0))
+        asm_dyn = Assembly(M=asm_dyn.M, C=asm_dyn.C, K=asm_dyn.K + K_gravity)
+    blocks = asm_dyn.partition(n_free)
     # static forces from the springs alone (K without the LIM tangent)
     f_static = _static_interface_forces(asm, n_free, gravity_u + lim_u, gravity_w + lim_w)
     f_gravity = _static_interface_forces(asm, n_free, gravity_u, gravity_w)

@@ -42,9 +42,10 @@ LEFT = (0.0, 1.0, 0.0)
 
 def build_creep_car(cfg: VehicleConfig | None = None, load: str = "AW2",
                     contact: HertzContact | None = None, creep: CreepContact | None = None,
-                    speed: float = 20.0, dt: float = 1e-3) -> CarModel:
+                    speed: float = 20.0, dt: float = 1e-3,
+                    tilt_gravity: bool = True) -> CarModel:
     """The Hertz car with guided wheelsets on creep contacts at ``speed`` [m/s], for the
-    step ``dt`` [s] (module docstring)."""
+    step ``dt`` [s] (module docstring); ``tilt_gravity`` as in ``limenv.vehicle.build_car``."""
     cfg = VehicleConfig() if cfg is None else cfg
     contact = HertzContact() if contact is None else contact
     creep = CreepContact() if creep is None else creep
@@ -84,7 +85,7 @@ def build_creep_car(cfg: VehicleConfig | None = None, load: str = "AW2",
                 "creep_damping": np.column_stack([c_y, c_psi]), "creep_speed": speed,
                 "creep_jacobian": np.asarray(jac), "C_ground": C_ground}
 
-    return elastic_car(cfg, load, contact, guided)
+    return elastic_car(cfg, load, contact, guided, tilt_gravity=tilt_gravity)
 
 
 

@@ -29,6 +29,7 @@ from limenv.vehicle.car import (
     _lim_car_springs,
     _static_interface_forces,
     build_car,
+    check_flag,
     gravity_stiffness,
     lim_attraction,
     sway_and_yaw_modes,
@@ -41,22 +42,23 @@ SIDES = (("left", 1.0), ("right", -1.0))
 
 
 def build_hertz_car(cfg: VehicleConfig | None = None, load: str = "AW2",
-                    contact: HertzContact | None = None) -> CarModel:
+                    contact: HertzContact | None = None, tilt_gravity: bool = True) -> CarModel:
     """The car of ``build_car`` with free wheelsets on Hertz contacts and a rail mass on a
-    pad under each wheel (module docstring)."""
-    return elastic_car(cfg, load, contact)
+    pad under each wheel (module docstring); ``tilt_gravity`` as in ``build_car``."""
+    return elastic_car(cfg, load, contact, tilt_gravity=tilt_gravity)
 
 
 def elastic_car(cfg: VehicleConfig | None, load: str, contact: HertzContact | None,
-                guided=None) -> CarModel:
+                guided=None, tilt_gravity: bool = True) -> CarModel:
     """``build_hertz_car``; with ``guided`` (a callable of limenv.vehicle.creep_car) the
     wheelsets' lateral and yaw motion are free DOF too, after the 15 + 4 n_ws of the Hertz
     car, and ``guided(body, bogies, wheelsets, decks, springs, n, n_free, static_loads)``
     adds their springs and returns the contact constants of the ``CarModel`` (and
     ``C_ground``, damping added to the free DOF's matrix)."""
     cfg = VehicleConfig() if cfg is None else cfg
+    tilt_gravity = check_flag("tilt_gravity", tilt_gravity)
     contact = HertzContact() if contact is None else contact
-    rigid = build_car(cfg, load)
+    rigid = build_car(cfg, load, tilt_gravity=tilt_gravity)
     n_ws = len(rigid.wheelset_iface)
     n_free = N_RIGID_FREE + (6 if guided is not None else 4) * n_ws
     n_iface = rigid.n_iface
@@ -125,11 +127,12 @@ def elastic_car(cfg: VehicleConfig | None, load: str, contact: HertzContact | No
                   *zip(wheelsets, cfg.axle_offsets(), strict=True)]
         free_modes = sway_and_yaw_modes(placed, n_free)
     f_static = _static_interface_forces(asm, n_free, gravity_u + lim_u, lim_w, free_modes)
-    asm = Assembly(M=asm.M, C=asm.C,
-                   K=asm.K + gravity_stiffness(asm, suspension, n_free, gravity_u + lim_u,
-                                               lim_attraction(bogies, plates,
-                                                              cfg.lim.design_force),
-                                               free_modes))
+    if tilt_gravity:
+        asm = Assembly(M=asm.M, C=asm.C,
+                       K=asm.K + gravity_stiffness(asm, suspension, n_free, gravity_u + lim_u,
+                                                   lim_attraction(bogies, plates,
+                                                                  cfg.lim.design_force),
+                                                   free_modes))
 
     extra = [f"wheelset {l} {m}" for l in range(n_ws) for m in ("z", "roll")]
     extra += [f"rail {l} {side} z" for l in range(n_ws) for side, _ in SIDES]

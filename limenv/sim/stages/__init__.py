@@ -22,6 +22,7 @@ fixed point:           (the driver's loop)              Eqs. 1-3, 9, 18
 ``car_outputs``        ``outputs``
 ``interface_forces``   ``outputs``                      Eq. 8
 contact outputs        the contact's role               Eqs. 8, 17; Sec. 3.3.3
+``track_plane_...``    ``outputs``                      wheel forces in the rail plane
 =====================  ===============================  ======================================
 
 Each stage is a compiled function (``inline="always"``: the driver compiles to one
@@ -49,6 +50,7 @@ from limenv.sim.stages.outputs import (
     contact_wheel_outputs,
     deck_outputs,
     interface_forces,
+    track_plane_wheel_outputs,
     wheel_outputs,
 )
 from limenv.sim.stages.track import track_input
@@ -57,4 +59,5 @@ __all__ = ["actuator_lag", "apply_contact_forces", "apply_creep_forces", "apply_
            "assemble_modal", "creep_forces", "creep_wheel_outputs",
            "car_outputs", "car_response", "car_rhs", "contact_forces", "contact_input",
            "contact_wheel_outputs", "deck_outputs", "interface_forces", "lim_forces", "modal_load",
-           "modal_solve", "newmark_history", "newmark_update", "track_input", "wheel_outputs"]
+           "modal_solve", "newmark_history", "newmark_update", "track_input",
+           "track_plane_wheel_outputs", "wheel_outputs"]

@@ -7,6 +7,7 @@ import numpy as np
 from numba import njit
 
 from limenv.sim.stages._linalg import _dot3, _dot4, _u
+from limenv.sim.stages.track import _irr_weights
 
 
 @njit(cache=True, inline="always")
@@ -178,3 +179,46 @@ def free_wheelset_outputs(u, dofs, row, lay):
             row[lay.wheelset_roll + j] = u[c, dofs[w, 1]]
             row[lay.rail_z + 2 * j] = u[c, dofs[w, 2]]
             row[lay.rail_z + 2 * j + 1] = u[c, dofs[w, 3]]
+
+
+@njit(cache=True, inline="always")
+def track_plane_wheel_outputs(xf, car_off, iface_off, ws_iface, iface_irr, w1, irr, irr_x0,
+                              irr_dx, row, lay):
+    """The wheels' lateral forces in the plane of the rails (``Scenario.tilt_gravity``).
+
+    The contacts write the forces in fixed axes (y horizontal). On a track rolled by theta
+    (the deck's roll at the wheelset plus the cross-level of the irregularity, theta =
+    (z_L - z_R) / (2 B)), the force of a wheel on its rail across the rail plane is
+    ``Q cos theta - P sin theta``, to first order ``Q - theta P`` (P the load, normal to the
+    rail plane to the same order). Per wheelset the lateral force becomes ``H - theta
+    (P_L + P_R)`` with its flange-side Q/P and Q/P with H in proportion to the loads, and
+    each wheel's lateral force ``Q_i - theta P_i`` with the per-wheel Q/P. A car at rest on
+    a static cross-level then reports the weight component -W theta, which fixed axes show
+    as zero."""
+    n_cars = car_off.shape[0]
+    nws = ws_iface.shape[0]
+    n_irr = irr.shape[0]
+    for c in range(n_cars):
+        for w in range(nws):
+            k = ws_iface[w, 1]
+            if k < 0 or ws_iface[w, 0] < 0:
+                continue
+            theta = w1[c, k]
+            if not iface_irr[k]:  # the contact carries the cross-level: add it here
+                x = xf + car_off[c] + iface_off[k]
+                i, s, h00, h10, h01, h11 = _irr_weights(n_irr, irr_x0, irr_dx, x)
+                theta += (h00 * irr[i, 1, 0] + h10 * irr_dx * irr[i, 1, 1]
+                          + h01 * irr[i + 1, 1, 0] + h11 * irr_dx * irr[i + 1, 1, 1])
+            j = c * nws + w
+            PL = row[lay.wheel_load + 2 * j]
+            PR = row[lay.wheel_load + 2 * j + 1]
+            fy = row[lay.lateral_force + j] - theta * (PL + PR)
+            row[lay.lateral_force + j] = fy
+            pf = PL if fy >= 0.0 else PR
+            row[lay.qp_flange + j] = abs(fy) / pf if pf > 0.0 else np.inf
+            row[lay.qp_prop + j] = abs(fy) / (PL + PR) if PL + PR > 0.0 else np.inf
+            QL = row[lay.wheel_lateral_force + 2 * j] - theta * PL
+            QR = row[lay.wheel_lateral_force + 2 * j + 1] - theta * PR
+            row[lay.wheel_lateral_force + 2 * j] = QL
+            row[lay.wheel_lateral_force + 2 * j + 1] = QR
+            row[lay.qp_wheel + j] = max(_wheel_qp(QL, PL), _wheel_qp(QR, PR))
