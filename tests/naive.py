@@ -47,6 +47,33 @@ def irregularity_at(table, x0, dx, x, comp, v):
     return np.array([val, v * slope, v * v * curv])
 
 
+def plate_at(m, b, x, col):
+    """Column ``col`` of passage ``b``'s plate table at ``x``, linear (np.interp)."""
+    grid = m.irr_x0[b] + m.irr_dx * np.arange(m.plate.shape[1])
+    return float(np.interp(x, grid, m.plate[b, :, col]))
+
+
+def naive_plate_clearance(m, b, xf, u1, w1, gq, rslope):
+    """(gap_min (n_cars, nm), collide): the gap over the plate's shape at the stations."""
+    n_cars, nm = m.car_off.shape[0], m.motor_dofs.shape[0]
+    gap_min = np.zeros((n_cars, nm))
+    for c in range(n_cars):
+        for k in range(nm):
+            iz, ir, ip = m.motor_dofs[k]
+            pz, pr = m.motor_iface[k]
+            x = xf + m.car_off[c] + m.iface_off[pz]
+            xi = m.plate_xi
+            plane = plate_at(m, b, x, 0) + plate_at(m, b, x, 1) * xi
+            profile = np.array([plate_at(m, b, x + e, 3) for e in xi])
+            roll = np.array([plate_at(m, b, x + e, 4) for e in xi])
+            deck_roll = w1[c, pr] - plate_at(m, b, x, 2)
+            gap = (m.lim_z0 + u1[c, iz] - w1[c, pz]
+                   - (u1[c, ip] + gq[c, pz, 1] + rslope[c, pz]) * xi - (profile - plane)
+                   - np.abs(u1[c, ir] - deck_roll - roll) * m.lim_half_wid)
+            gap_min[c, k] = gap.min()
+    return gap_min, bool((gap_min <= m.min_clearance).any())
+
+
 def naive_track_plane(m, b, xf, w1, out):
     """The wheel outputs of ``out`` with the lateral forces in the plane of the rails
     (``Scenario.tilt_gravity``): Q - theta P, theta the deck's roll plus the cross-level."""
@@ -141,7 +168,10 @@ class DenseTwin:
                 x = x_front + m.car_off[c] + m.iface_off[k]
                 comp = m.iface_comp[k]
                 G[c, k] = shapes_at(m.shape, m.elem_len, m.bridge_len, x)[comp]
-                if m.iface_irr[k]:
+                if m.iface_irr[k] == 2:  # the plate: its plane, the slope as r' / v
+                    r[c, k] = ((plate_at(m, 0, x, 0), v * plate_at(m, 0, x, 1), 0.0)
+                               if comp == 2 else (plate_at(m, 0, x, 2), 0.0, 0.0))
+                elif m.iface_irr[k]:
                     r[c, k] = irregularity_at(m.irr[0], m.irr_x0[0], m.irr_dx, x, comp, v)
         return G, r
 
@@ -323,9 +353,13 @@ def naive_track_input(m, b, xf, hv, ha):
             onb[c, k] = 0.0 <= x <= m.bridge_len
             G[c, k] = shapes_at(m.shape, m.elem_len, m.bridge_len, x)[comp]
             G[c, k, :, :m.comp_start[comp]] = 0.0
-            r = (irregularity_at(m.irr[b], m.irr_x0[b], m.irr_dx, x, comp, v)
-                 if m.iface_irr[k] else np.zeros(3))
-            rslope[c, k] = r[1] / v
+            if m.iface_irr[k] == 2:  # the plate: its table's plane (no rates)
+                r = np.array([plate_at(m, b, x, 0 if comp == 2 else 2), 0.0, 0.0])
+                rslope[c, k] = plate_at(m, b, x, 1) if comp == 2 else 0.0
+            else:
+                r = (irregularity_at(m.irr[b], m.irr_x0[b], m.irr_dx, x, comp, v)
+                     if m.iface_irr[k] else np.zeros(3))
+                rslope[c, k] = r[1] / v
             g0, g1 = G[c, k, 0], G[c, k, 1]
             wc[c, k] = r + np.array([0.0, g0 @ hv, g0 @ ha + 2 * v * g1 @ hv])
     return onb, G, rslope, wc
@@ -560,6 +594,8 @@ def naive_step(m, b, st, currents, act_cmd):
             break
     q, qd, qdd, u, ud, udd, finite = naive_newmark_update(q1, u1, a0, a1, a2, q, qd, qdd, u, ud,
                                                           udd)
+    if m.plate_xi.size:
+        gap_min, collide = naive_plate_clearance(m, b, xf, u1, w1, gq, rslope)
     out = dict(t=t1, x_front=xf, gap=gap, gap_min=gap_min, lim_force=lim_w[:, :, 0],
                lim_iters=iters)
     out.update(zip(("deck_disp", "deck_acc", "deck_static"),

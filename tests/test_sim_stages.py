@@ -64,7 +64,8 @@ def test_track_input(case):
     wc = np.zeros((n_cars, ni, 3))
     n_on = stages.track_input(case["xf"], m.speed[B], m.car_off, m.iface_off, m.iface_comp,
                               m.iface_irr, m.comp_start, m.shape, m.elem_len, m.bridge_len,
-                              m.irr[B], m.irr_x0[B], m.irr_dx, case["hv"], case["ha"], G, onb,
+                              m.irr[B], m.irr_x0[B], m.irr_dx, m.plate[B], case["hv"], case["ha"],
+                              G, onb,
                               rslope, wc)
     assert n_on == case["onb"].sum()
     np.testing.assert_array_equal(onb, case["onb"])

@@ -119,11 +119,65 @@ def carbody_observation_rows(car, bogie_x: float) -> np.ndarray:
     return rows
 
 
+PLATE_STATION_STEP = 0.05  # [m] largest spacing of the plate's stations along the motor
+PLATE_COLUMNS = ("zbar", "sbar", "thetabar", "vertical", "roll")
+
+
 def _irregular_coordinates(car, plate_follows_track: bool) -> np.ndarray:
+    """Per interface coordinate: 1 the wheelset table, 2 the plate table, 0 neither."""
     flags = np.asarray(car.iface_irregular, dtype=np.int64).copy()
     if plate_follows_track and len(car.motor_iface):
-        flags[np.asarray(car.motor_iface).ravel()] = 1
+        flags[np.asarray(car.motor_iface).ravel()] = 2
     return flags
+
+
+def plate_stations(length: float, step: float = PLATE_STATION_STEP) -> np.ndarray:
+    """Equally spaced stations over a motor of ``length`` [m], ends included, at most
+    ``step`` apart (x from the motor centre)."""
+    n = int(np.ceil(length / step - 1e-9)) + 1
+    return np.linspace(-0.5 * length, 0.5 * length, max(n, 2))
+
+
+def plate_table(track: np.ndarray, dx: float, length: float) -> np.ndarray:
+    """The reaction plate's table on the grid of a wheelset table (``track``: (n, 3, 3),
+    value and derivatives of lateral, roll and vertical; only the values are used).
+
+    The plate lies on the sleepers: it takes the track's geometry, ``track`` being the
+    irregularity without the railhead's short-wave component (``BatchSimulator``). The
+    LIM force law (paper Eqs. 1-3) integrates a gap linear over the footprint; the plate's
+    shape under the motor of ``length`` centred at x enters it as its least-squares plane,
+
+        zbar(x) = (1/L) int r(x + xi) dxi,   sbar(x) = int xi r(x + xi) dxi / int xi^2 dxi
+
+    over xi in [-L/2, L/2] (r the vertical profile), and the footprint's mean roll
+    ``thetabar``. The plane keeps the gap's mean and first moment along the motor, so the
+    force and the pitch moment of a density linear in the gap are exact and a quadratic
+    density's error is f''/2 times the mean square of the profile's deviation from the plane
+    (0.4 % of the force for 1 mm RMS, f of limenv.lim). A tangent plane at the centre
+    instead extrapolates the local slope over +-L/2: a 0.05 mm wave of 0.3 m tilts it by
+    1.0 mrad and lowers its end by 1.26 mm. The clearance is taken over the shape itself
+    (``limenv.sim.stages.lim.plate_clearance``), so the table also holds the vertical
+    profile and roll. Columns ``PLATE_COLUMNS``: zbar, sbar, thetabar, r, theta; the
+    integrals by the trapezoidal rule on stations ``dx`` apart or closer, the profile linear
+    between its grid points."""
+    track = np.asarray(track, dtype=float)
+    n = track.shape[0]
+    x = np.arange(n) * dx
+    xi = plate_stations(length, min(dx, PLATE_STATION_STEP))
+    w = np.full(xi.size, xi[1] - xi[0])
+    w[[0, -1]] *= 0.5  # trapezoid weights
+    out = np.zeros((n, 5))
+    out[:, 3] = track[:, 2, 0]
+    out[:, 4] = track[:, 1, 0]
+    for xij, wj in zip(xi, w, strict=True):
+        z = np.interp(x + xij, x, out[:, 3])
+        out[:, 0] += wj * z
+        out[:, 1] += wj * xij * z
+        out[:, 2] += wj * np.interp(x + xij, x, out[:, 4])
+    out[:, 0] /= w.sum()
+    out[:, 1] /= float(np.sum(w * xi * xi))
+    out[:, 2] /= w.sum()
+    return out
 
 
 def condense_car(car, nm: Newmark, speed: float, contact: ContactModel) -> dict:
@@ -171,6 +225,7 @@ def build_kernel_model(
     lim_maxit: int = 20,
     plate_follows_track: bool = True,
     tilt_gravity: bool = False,
+    plate_tables: Sequence[np.ndarray] | None = None,
 ) -> tuple[SharedModel, PassageModel, np.ndarray, tuple]:
     """Kernel arrays for a batch of simulations (one entry per simulation in ``cars``,
     ``speeds``, ``x_front0``, ``irr_tables``) on the wheel-rail ``contact``. Returns what
@@ -181,7 +236,9 @@ def build_kernel_model(
     it shares the track's vertical profile and cross-level; without it the plate moves with
     the deck only (paper Eq. 2 read literally) and the whole rail irregularity enters the
     magnetic gap. ``tilt_gravity``: the wheels' lateral forces are written in the plane of
-    the rails (``limenv.sim.stages.outputs.track_plane_wheel_outputs``).
+    the rails (``limenv.sim.stages.outputs.track_plane_wheel_outputs``). ``plate_tables``:
+    per simulation the reaction plate's table (``plate_table``, on the grid of its
+    ``irr_tables``; default the plate tables of ``irr_tables``).
     """
     nm = Newmark(dt)
     keep, comp_start = coupled_modes(bridge.track_table.coef)
@@ -241,6 +298,8 @@ def build_kernel_model(
         lim_maxit=int(lim_maxit),
         irr_dx=float(irr_dx),
         tilt_gravity=int(bool(tilt_gravity)),
+        plate_xi=(plate_stations(float(lim.motor_length)) if plate_follows_track
+                  and len(car0.motor_iface) else np.zeros(0)),
         dt=float(dt), a0=nm.a0, a1=nm.a1, a2=nm.a2,
         lag_coef=1.0 if actuator_tau <= 0.0 else float(-np.expm1(-dt / actuator_tau)),
     )
@@ -249,6 +308,9 @@ def build_kernel_model(
         x_front0=np.asarray(x_front0, dtype=float),
         irr=np.ascontiguousarray(np.stack(irr_tables)),
         irr_x0=np.asarray(irr_x0, dtype=float),
+        plate=np.ascontiguousarray(np.stack(
+            [plate_table(t, irr_dx, float(lim.motor_length)) for t in irr_tables]
+            if plate_tables is None else plate_tables)),
         **stacked,
     )
     contact_arrays = (contact.shared(car0), contact.stack([p["contact"] for p in per]))

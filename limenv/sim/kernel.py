@@ -68,6 +68,7 @@ from limenv.sim.stages import (
     modal_solve,
     newmark_history,
     newmark_update,
+    plate_clearance,
     track_input,
     track_plane_wheel_outputs,
 )
@@ -135,6 +136,8 @@ class SharedModel(NamedTuple):
     lim_maxit: int
     irr_dx: float  # irregularity grid spacing [m]
     tilt_gravity: int  # 1: the wheels' lateral forces in the rail plane (Scenario.tilt_gravity)
+    plate_xi: np.ndarray  # (n_st,) stations along the motor of its clearance [m] (empty: the
+    # plate is the deck's plane, the tangent-plane clearance of lim_forces is exact)
     # integrator
     dt: float
     a0: float
@@ -153,6 +156,8 @@ class PassageModel(NamedTuple):
     x_front0: np.ndarray  # (B,) front axle position at t = 0 [m]
     irr: np.ndarray  # (B, n_grid, 3, 3) wheelset irregularity table (value, d/dx, d2/dx2)
     irr_x0: np.ndarray  # (B,) first grid point [m]
+    plate: np.ndarray  # (B, n_grid, 5) reaction-plate table on the grid of irr
+    # (limenv.sim.assembly.plate_table)
     # the car condensed (limenv.sim.assembly.condense_car)
     Khat_inv: np.ndarray  # (B, nf, nf) inverse of K + a0 M + a1 C
     M: np.ndarray  # (B, nf, nf)
@@ -340,7 +345,7 @@ def advance_passage(m, p, st, ws, contact, b, currents, act_cmd, n_sub, out, lay
         actuator_lag(act_cmd, m.lag_coef, S.f_act)
         n_on = track_input(xf, v, m.car_off, m.iface_off, m.iface_comp, m.iface_irr,
                            m.comp_start, m.shape, m.elem_len, m.bridge_len, P.irr, P.irr_x0,
-                           m.irr_dx, W.hv, W.ha, W.G, W.onb, W.rslope, W.wc)
+                           m.irr_dx, P.plate, W.hv, W.ha, W.G, W.onb, W.rslope, W.wc)
         car_rhs(S.u, S.ud, S.udd, S.f_act, W.wc, a0, a1, a2, P, patterns, W.hu_v, W.hu_a,
                 W.base_u, W.ubar0, W.fc0)
         contact_input(cs, cp, cst, cw, xf, v, m.car_off, m.iface_off, m.ws_iface,
@@ -379,6 +384,11 @@ def advance_passage(m, p, st, ws, contact, b, currents, act_cmd, n_sub, out, lay
             if iters >= m.lim_maxit:
                 break
 
+        if nm > 0 and m.plate_xi.shape[0] > 0:
+            collide = plate_clearance(xf, m.car_off, m.iface_off, W.u1, W.w1, W.gq, W.rslope,
+                                      m.motor_dofs, m.motor_iface, P.plate, P.irr_x0, m.irr_dx,
+                                      m.plate_xi, m.lim_z0, m.lim_half_wid, m.min_clearance,
+                                      row, lay.gap_min)
         finite = newmark_update(W.q1, W.u1, a0, a1, a2, S.q, S.qd, S.qdd, S.u, S.ud, S.udd)
         t_all[b] = t1
 

@@ -7,6 +7,7 @@ environment and the sweeps use it); ``Simulator`` is the single-passage front en
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections import OrderedDict
 from collections.abc import Sequence
@@ -22,6 +23,7 @@ from limenv.sim.assembly import (
     build_kernel_model,
     condense_car,
     initial_state,
+    plate_table,
     workspace_for,
 )
 from limenv.sim.config import FIELD_SPECS, Scenario, passage_steps
@@ -29,7 +31,7 @@ from limenv.sim.contacts import contact_model
 from limenv.sim.indices import deck_cutoffs_hz
 from limenv.sim.outputs import OutputSchema
 from limenv.sim.results import PassageConstants, Results, StepView
-from limenv.track import make_irregularity
+from limenv.track import get_short_wave, make_irregularity
 
 STATUS_TEXT = {
     kernel.STATUS_OK: "ok",
@@ -217,37 +219,62 @@ class BatchSimulator:
 
     def irregularity_table(self, scenario: Scenario, rng: np.random.Generator) -> np.ndarray:
         """Wheelset irregularity table, faded in: a new sample drawn from ``rng``, or the
-        scenario's measured profile (``rng`` unused).
+        scenario's measured profile (``rng`` unused); ``track_tables``' first table."""
+        return self.track_tables(scenario, rng)[0]
+
+    def track_tables(self, scenario: Scenario, rng: np.random.Generator
+                     ) -> tuple[np.ndarray, np.ndarray]:
+        """The wheelset irregularity table and the reaction plate's table
+        (``limenv.sim.assembly.plate_table``), faded in.
+
+        The plate lies on the sleepers and follows the track's geometry: a measured profile
+        whole (it is the track's geometry as recorded), of a drawn sample the long-wave
+        harmonics only (wavelengths from the short-wave spectrum's longest, 1 m, up): the
+        short-wave component is the railhead's roughness, which the plate does not share.
 
         A drawn sample depends only on the state of ``rng``, the track and the train's
         geometry, not on the speed or the load case: the last tables drawn in this process
         are kept (``_DRAWN``, keyed by all of these) and a draw from the same state returns
         a copy of the kept one and leaves ``rng`` in the state the draw left it in, so the
         passages of one seed at every speed and load (``limenv paper``) draw it once."""
+        motor = float(scenario.lim.motor_length)
         if scenario.irregularity == "none" and scenario.short_wave == "none":
-            return np.zeros((self.n_grid, 3, 3))
+            return np.zeros((self.n_grid, 3, 3)), np.zeros((self.n_grid, 5))
         if scenario.profile is not None:
-            return self._faded(scenario, self._profile_table(scenario, self._grid_x(),
-                               np.any(self._fade(scenario) != 0.0, axis=0)))
+            table = self._faded(scenario, self._profile_table(
+                scenario, self._grid_x(), np.any(self._fade(scenario) != 0.0, axis=0)))
+            return table, plate_table(table, self.irr_dx, motor)
         key = self._draw_key(scenario, rng)
         kept = _DRAWN.get(key)
         if kept is not None:
             _DRAWN.move_to_end(key)
-            table, state = kept
+            table, plate, state = kept
             rng.bit_generator.state = state
-            return table.copy()
+            return table.copy(), plate.copy()
         # the contact-patch filter belongs to the short-wave input (see README, Track input)
         patch = scenario.contact_patch_length if scenario.short_wave != "none" else 0.0
         sample = make_irregularity(scenario.irregularity, rng, self.track_start,
                                    self.track_end, band=scenario.spectrum_band,
                                    short_wave=scenario.short_wave, contact_patch_length=patch)
+        half = self.car.contact_half_spacing
         table = self._faded(scenario, sample.wheelset_table(
-            self.track_start, self.irr_dx, self.n_grid, self.car.contact_half_spacing))
+            self.track_start, self.irr_dx, self.n_grid, half))
+        short = get_short_wave(scenario.short_wave)
+        if short is None:
+            track = table
+        else:
+            keep = sample.wavenumbers <= 2.0 * math.pi / short.longest_wavelength * (1 + 1e-12)
+            long_waves = dataclasses.replace(sample, harmonics=sample.harmonics[keep],
+                                             coefficients=sample.coefficients[:, keep])
+            track = self._faded(scenario, long_waves.wheelset_table(
+                self.track_start, self.irr_dx, self.n_grid, half))
+        plate = plate_table(track, self.irr_dx, motor)
         table.flags.writeable = False
-        _DRAWN[key] = (table, rng.bit_generator.state)
+        plate.flags.writeable = False
+        _DRAWN[key] = (table, plate, rng.bit_generator.state)
         if len(_DRAWN) > _MAX_DRAWN:
             _DRAWN.popitem(last=False)
-        return table.copy()
+        return table.copy(), plate.copy()
 
     def _grid_x(self) -> np.ndarray:
         return self.track_start + self.irr_dx * np.arange(self.n_grid)
@@ -274,7 +301,8 @@ class BatchSimulator:
                 float(patch), float(scenario.taper), float(self.track_start),
                 float(self.track_end), float(self.irr_dx), int(self.n_grid),
                 float(self.x_front0),
-                np.asarray(self.car.contact_half_spacing, dtype=float).tobytes())
+                np.asarray(self.car.contact_half_spacing, dtype=float).tobytes(),
+                float(scenario.lim.motor_length))
 
     def _profile_table(self, scenario: Scenario, x: np.ndarray, used: np.ndarray) -> np.ndarray:
         """Table of the measured profile (band-filtered if ``scenario.band`` is set) at the
@@ -295,7 +323,7 @@ class BatchSimulator:
             _check_shared(scenario, self.scenarios[0], "scenario")
             _check_grid(scenario, self.irr_dx, "scenario")
             self.load_car(b, scenario)
-        self.passages.irr[b] = self.irregularity_table(self.scenarios[b], rng)
+        self.passages.irr[b], self.passages.plate[b] = self.track_tables(self.scenarios[b], rng)
         st = self.state
         for arr in (st.q, st.qd, st.qdd, st.u, st.ud, st.udd, st.f_act, st.lim_u,
                     *self.contact_state):

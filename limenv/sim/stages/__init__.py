@@ -16,6 +16,7 @@ fixed point:           (the driver's loop)              Eqs. 1-3, 9, 18
   ``modal_solve``      ``modal``
   ``car_response``     ``car``                          Eq. 12
   ``lim_forces``       ``lim``                          Eqs. 1-3, 9
+  ``plate_clearance``  ``lim``                          the gap over the plate's shape
   contact update       the contact's role               (beyond the paper)
 ``newmark_update``     ``newmark``                      Newmark scheme of Eq. 13
 ``deck_outputs``       ``outputs``                      Eq. 10
@@ -42,7 +43,7 @@ adds a stamp of every compiled source of the package, so editing a stage recompi
 from limenv.sim.stages.car import actuator_lag, apply_lim_forces, car_response, car_rhs
 from limenv.sim.stages.contact import apply_contact_forces, contact_forces, contact_input
 from limenv.sim.stages.creep import apply_creep_forces, creep_forces, creep_wheel_outputs
-from limenv.sim.stages.lim import lim_forces
+from limenv.sim.stages.lim import lim_forces, plate_clearance
 from limenv.sim.stages.modal import assemble_modal, modal_load, modal_solve
 from limenv.sim.stages.newmark import newmark_history, newmark_update
 from limenv.sim.stages.outputs import (
@@ -59,5 +60,5 @@ __all__ = ["actuator_lag", "apply_contact_forces", "apply_creep_forces", "apply_
            "assemble_modal", "creep_forces", "creep_wheel_outputs",
            "car_outputs", "car_response", "car_rhs", "contact_forces", "contact_input",
            "contact_wheel_outputs", "deck_outputs", "interface_forces", "lim_forces", "modal_load",
-           "modal_solve", "newmark_history", "newmark_update", "track_input",
+           "modal_solve", "newmark_history", "newmark_update", "plate_clearance", "track_input",
            "track_plane_wheel_outputs", "wheel_outputs"]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
 
 from limenv.lim import lim_force
@@ -62,3 +63,63 @@ def lim_forces(u1, w1, gq, rslope, currents, motor_dofs, motor_iface, lim_params
             row[col_gap_min + jm] = gmin
             row[col_force + jm] = F
     return change, collide
+
+
+@njit(cache=True, inline="always")
+def _plate_at(plate, x0, dx, x, col):
+    """Column ``col`` of the plate table (``limenv.sim.assembly.plate_table``) at ``x``,
+    linear between its grid points."""
+    n = plate.shape[0]
+    p = (x - x0) / dx
+    i = int(np.floor(p))
+    if i < 0:
+        return plate[0, col]
+    if i > n - 2:
+        return plate[n - 1, col]
+    s = p - i
+    return (1.0 - s) * plate[i, col] + s * plate[i + 1, col]
+
+
+@njit(cache=True, inline="always")
+def plate_clearance(xf, car_off, iface_off, u1, w1, gq, rslope, motor_dofs, motor_iface, plate,
+                    plate_x0, plate_dx, plate_xi, lim_z0, lim_half_wid, min_clearance, row,
+                    col_gap_min):
+    """The smallest mechanical gap of every motor over the track's shape under its footprint;
+    returns whether a motor struck the plate.
+
+    The force law sees the plate as the least-squares plane of the track under the
+    footprint (``lim_forces``: centre ``w1``, slope ``gq' + rslope``, roll ``w1``). The
+    plate's own profile deviates from that plane by ``res(xi) = r_p(x + xi) - (zbar +
+    sbar xi)`` (the plate table's columns 3, 0, 1); the gap at station ``xi`` of
+    ``plate_xi`` across the motor's half width is
+
+        g(xi) = z0 + dz + slope_x xi - res(xi) - |phi_bogie - phi_deck - theta_p(x + xi)| w/2
+
+    (``theta_p`` the plate's roll there, column 4, and ``phi_deck`` the deck's roll: ``w1``
+    less the footprint's mean roll, column 2). The smallest over the stations replaces the
+    tangent-plane value of ``lim_forces`` at ``col_gap_min`` (+ c*nm + k)."""
+    n_cars = u1.shape[0]
+    nm = motor_dofs.shape[0]
+    collide = False
+    for c in range(n_cars):
+        for k in range(nm):
+            pz = motor_iface[k, 0]
+            pr = motor_iface[k, 1]
+            x = xf + car_off[c] + iface_off[pz]
+            zbar = _plate_at(plate, plate_x0, plate_dx, x, 0)
+            sbar = _plate_at(plate, plate_x0, plate_dx, x, 1)
+            tbar = _plate_at(plate, plate_x0, plate_dx, x, 2)
+            dz = u1[c, motor_dofs[k, 0]] - w1[c, pz]
+            slope_x = -u1[c, motor_dofs[k, 2]] - (gq[c, pz, 1] + rslope[c, pz])
+            roll = u1[c, motor_dofs[k, 1]] - (w1[c, pr] - tbar)
+            gmin = np.inf
+            for j in range(plate_xi.shape[0]):
+                xi = plate_xi[j]
+                res = _plate_at(plate, plate_x0, plate_dx, x + xi, 3) - zbar - sbar * xi
+                theta = _plate_at(plate, plate_x0, plate_dx, x + xi, 4)
+                g = lim_z0 + dz + slope_x * xi - res - abs(roll - theta) * lim_half_wid
+                gmin = min(gmin, g)
+            if gmin <= min_clearance:
+                collide = True
+            row[col_gap_min + c * nm + k] = gmin
+    return collide

@@ -12,6 +12,7 @@ import numpy as np
 from numba import njit
 
 from limenv.sim.stages._linalg import _dot4, _u
+from limenv.sim.stages.lim import _plate_at
 
 
 @njit(cache=True, inline="always")
@@ -73,7 +74,7 @@ def _irr_eval(irr, dx, i, s, h00, h10, h01, h11, comp, v):
 
 @njit(cache=True, inline="always")
 def track_input(xf, v, car_off, iface_off, iface_comp, iface_irr, comp_start, shape, elem_len,
-                bridge_len, irr, irr_x0, irr_dx, hv, ha, G, onb, rslope, wc):
+                bridge_len, irr, irr_x0, irr_dx, plate, hv, ha, G, onb, rslope, wc):
     """Interface kinematics of the whole train with its front axle at ``xf`` (paper Eqs.
     10, 12); returns the number of coordinates on the bridge.
 
@@ -84,6 +85,13 @@ def track_input(xf, v, car_off, iface_off, iface_comp, iface_irr, comp_start, sh
     plus the Newmark history of the deck, ``G hv`` and ``G ha + 2 v G' hv`` (from
     ``w' = G q' + v G' q + r'`` and ``w'' = G q'' + 2 v G' q' + v^2 G'' q + r''``; the
     parts through ``q_{n+1}`` enter the modal assembly through ``T0``, ``T1``, ``T2``).
+
+    ``iface_irr[k]``: 0 no irregularity, 1 the wheelset table ``irr``, 2 the reaction
+    plate's table ``plate`` (``limenv.sim.assembly.plate_table``, on the grid of ``irr``):
+    a plate's vertical coordinate takes the least-squares plane of the track under the
+    footprint (centre ``zbar``, slope ``sbar`` into ``rslope``), its roll the footprint's
+    mean roll; the plate has no mass and no damping, so its rates enter no force and are
+    left at the deck's.
     """
     n_cars = onb.shape[0]
     ni = onb.shape[1]
@@ -110,7 +118,16 @@ def track_input(xf, v, car_off, iface_off, iface_comp, iface_irr, comp_start, sh
                 _shape_into(shape, elem_len, n_elem, xk, comp, j0, G, c, k)
             else:
                 onb[c, k] = 0
-            if iface_irr[k]:
+            if iface_irr[k] == 2:
+                if comp == 2:
+                    r0 = _plate_at(plate, irr_x0, irr_dx, xk, 0)
+                    rslope[c, k] = _plate_at(plate, irr_x0, irr_dx, xk, 1)
+                else:
+                    r0 = _plate_at(plate, irr_x0, irr_dx, xk, 2)
+                    rslope[c, k] = 0.0
+                r1 = 0.0  # the plate's rates enter no force
+                r2 = 0.0
+            elif iface_irr[k]:
                 if xk != x_w:
                     x_w = xk
                     iw, sw, h00, h10, h01, h11 = _irr_weights(n_irr, irr_x0, irr_dx, xk)
@@ -119,7 +136,8 @@ def track_input(xf, v, car_off, iface_off, iface_comp, iface_irr, comp_start, sh
                 r0 = 0.0
                 r1 = 0.0
                 r2 = 0.0
-            rslope[c, k] = r1 / v
+            if iface_irr[k] != 2:
+                rslope[c, k] = r1 / v
             if onb[c, k]:
                 r1 += _dot4(G, c, k, 0, hv, j0, n)
                 r2 += _dot4(G, c, k, 0, ha, j0, n) + 2.0 * v * _dot4(G, c, k, 1, hv, j0, n)
