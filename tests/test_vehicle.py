@@ -264,7 +264,7 @@ def test_interface_metadata():
     assert car.iface_irregular.sum() == 12 and not car.iface_irregular[12:].any()
     assert car.dof_names[:5] == ("car body y", "car body roll", "car body yaw", "car body z",
                                  "car body pitch")
-    assert car.contact_half_spacing == pytest.approx(0.7175)
+    assert car.contact_half_spacing == 0.7465  # b0: (1435 mm + railhead) / 2, docs/CONTACT.md
 
 
 def test_split_wheel_loads():

@@ -34,7 +34,11 @@ class VehicleConfig:
     wheelbase_half: float = 1.0  # d, half of 2d = 2.0 m wheelbase [m]
     primary_half_spacing: float = 0.575  # a, half of 2a = 1.15 m, primary springs at y = +-a [m]
     secondary_half_spacing: float = 0.78  # b, half of 2b = 1.56 m, secondary springs at y = +-b [m]
-    contact_half_spacing: float = 0.7175  # B, half of 2B = 1.435 m wheel-rail contact spacing [m]
+    # b0 (B in the paper's notation), half the distance of the wheel-rail contact points of a
+    # centred wheelset: gauge 1435 mm plus the railhead width, 2 b0 = 1.493 m, the creep contact's ``CreepContact.half_spacing``; the one
+    # contact geometry of the vertical contact, the roll, the cross-level and creep
+    # (docs/CONTACT.md) [m]
+    contact_half_spacing: float = 0.7465
     h1: float = 0.64  # car-body CG above the secondary suspension [m] (Table 1)
     h2: float = 0.46  # secondary suspension above the bogie CG [m] (Table 1)
     h3: float = 0.085  # bogie CG above the primary lateral springs / axle [m] (Table 1)

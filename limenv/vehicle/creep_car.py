@@ -53,6 +53,11 @@ def build_creep_car(cfg: VehicleConfig | None = None, load: str = "AW2",
         raise TypeError(f"creep must be a CreepContact, got {type(creep).__name__}")
     speed = v.positive("speed", speed)
     dt = v.positive("dt", dt)
+    if creep.half_spacing != cfg.contact_half_spacing:
+        raise ValueError(f"creep.half_spacing ({creep.half_spacing:g} m) must equal "
+                         f"vehicle.contact_half_spacing ({cfg.contact_half_spacing:g} m): the "
+                         "vertical contact, the roll, the cross-level and creep share one "
+                         "contact geometry")
     r0 = contact.wheel_radius
 
     def guided(body, bogies, wheelsets, decks, springs, n, n_free, static):
