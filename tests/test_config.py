@@ -49,7 +49,8 @@ SAMPLES = {
     "speed_kmh": 55.0, "load": "AW0", "n_cars": 2, "irregularity": "fra6",
     "band": (0.5, 60.0), "short_wave": "sato_rough", "contact_patch_length": 0.02,
     "run_in": 30.0, "run_out": 10.0, "taper": 5.0, "dt": 5e-4, "actuator_tau": 0.02,
-    "lim_tol": 1e-6, "plate_follows_track": False, "contact": "hertz",
+    "lim_tol": 1e-6, "plate_follows_track": False, "tilt_gravity": False,
+    "contact": "hertz",
     "hertz": HertzContact(wheel_radius=0.4), "creep": CreepContact(friction=0.2),
     "bridge": BridgeConfig(n_modes=12), "vehicle": VehicleConfig(car_body_mass=30000.0),
 }
@@ -120,7 +121,7 @@ def test_shared_fields_are_the_specs_and_the_lim():
     """The fields a batch's compiled arrays depend on (the list the solver had by hand)."""
     assert set(SHARED_FIELDS) == {"bridge", "n_cars", "dt", "run_in", "run_out", "taper",
                                   "lim", "actuator_tau", "lim_tol", "plate_follows_track",
-                                  "contact", "hertz", "creep"}
+                                  "tilt_gravity", "contact", "hertz", "creep"}
 
 
 # -- presets: the defaults the entry points had before them (literal, from their code) ----

@@ -178,7 +178,8 @@ BAD_SCENARIO_VALUES = {
     "speed_kmh": 500.0, "load": "AW9", "n_cars": 0, "irregularity": "cobbles",
     "band": (0.01, 80.0), "short_wave": "gravel", "contact_patch_length": 0.1,
     "run_in": -1.0, "run_out": 2e4, "taper": -1.0, "dt": 0.5, "actuator_tau": -1.0,
-    "lim_tol": 0.0, "plate_follows_track": 1, "contact": "soft", "hertz": "stiff", "creep": "dry",
+    "lim_tol": 0.0, "plate_follows_track": 1, "tilt_gravity": 0,
+    "contact": "soft", "hertz": "stiff", "creep": "dry",
     "bridge": "no_such_bridge.yaml", "vehicle": "paper",
 }
 

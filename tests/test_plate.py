@@ -107,7 +107,7 @@ def test_a_dip_with_1_m_ramps_does_not_strike_the_plate_at_30_kmh():
     s = np.clip(np.minimum(X - 40.0, 45.0 - X), 0.0, 1.0)  # 1 m ramps, 3 m at the bottom
     dip = -4e-3 * s
     gmin, status = _gap_min(_profile(X, dip), speed_kmh=30.0)
-    assert status == "ok"
+    assert status == 0  # ok: no strike
     assert gmin > LIM.min_clearance + 2e-3
 
 
