@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from naive import DenseTwin
+from naive import DenseTwin, irregularity_at, model_view
 
 from limenv.sim import BatchSimulator, Scenario, Simulator
 
@@ -168,13 +168,22 @@ def test_creep_kernel_equals_dense_twin():
         Q = twin.cr_Q.reshape(2, 4, 2)
         worst["diff"] = max(worst["diff"], np.abs(b.contact_scratch.Q[0] - twin.cr_Q).max())
         worst["scale"] = max(worst["scale"], np.abs(Q).max())
+        # the outputs are in the plane of the rails (tilt_gravity): the wheel's force on its
+        # rail -Q less theta P, theta the deck's roll plus the cross-level at the wheelset
+        m = worst.setdefault("m", model_view(b))
+        P = twin.ct_P.reshape(2, 4, 2)
+        xf = out[0, 0, b.layout.x_front]
+        theta = np.array([[b.ws.w1[0, c, k] + irregularity_at(
+            m.irr[0], m.irr_x0[0], m.irr_dx, xf + m.car_off[c] + m.iface_off[k], 1, 1.0)[0]
+            for k in m.ws_iface[:, 1]] for c in range(2)])
+        plane = -Q - theta[:, :, None] * P
         # Q/P per wheel, the worse wheel of each wheelset
-        want = (np.abs(Q) / twin.ct_P.reshape(2, 4, 2)).max(axis=2).ravel()
+        want = (np.abs(plane) / P).max(axis=2).ravel()
         np.testing.assert_allclose(out[0, 0, b.layout.qp_wheel:b.layout.qp_wheel + 8], want,
                                    rtol=1e-8)
         # each wheel's force on its rail is the reverse of the rail's on it
         got_q = out[0, 0, b.layout.wheel_lateral_force:b.layout.wheel_lateral_force + 16]
-        np.testing.assert_allclose(got_q, -twin.cr_Q.ravel(), rtol=1e-8, atol=1e-9 * np.abs(Q).max())
+        np.testing.assert_allclose(got_q, plane.ravel(), rtol=1e-8, atol=1e-9 * np.abs(Q).max())
 
     out, b = _against_dense_twin("creep", {(0, 2): 2e3}, wheel_forces)  # lateral actuator force
     assert np.abs(out[0, 0, b.layout.lateral_force:b.layout.lateral_force + 8]).max() > 0.0
