@@ -42,9 +42,10 @@ LEFT = (0.0, 1.0, 0.0)
 
 def build_creep_car(cfg: VehicleConfig | None = None, load: str = "AW2",
                     contact: HertzContact | None = None, creep: CreepContact | None = None,
-                    speed: float = 20.0, dt: float = 1e-3) -> CarModel:
+                    speed: float = 20.0, dt: float = 1e-3,
+                    tilt_gravity: bool = True) -> CarModel:
     """The Hertz car with guided wheelsets on creep contacts at ``speed`` [m/s], for the
-    step ``dt`` [s] (module docstring)."""
+    step ``dt`` [s] (module docstring); ``tilt_gravity`` as in ``limenv.vehicle.build_car``."""
     cfg = VehicleConfig() if cfg is None else cfg
     contact = HertzContact() if contact is None else contact
     creep = CreepContact() if creep is None else creep
@@ -52,6 +53,11 @@ def build_creep_car(cfg: VehicleConfig | None = None, load: str = "AW2",
         raise TypeError(f"creep must be a CreepContact, got {type(creep).__name__}")
     speed = v.positive("speed", speed)
     dt = v.positive("dt", dt)
+    if creep.half_spacing != cfg.contact_half_spacing:
+        raise ValueError(f"creep.half_spacing ({creep.half_spacing:g} m) must equal "
+                         f"vehicle.contact_half_spacing ({cfg.contact_half_spacing:g} m): the "
+                         "vertical contact, the roll, the cross-level and creep share one "
+                         "contact geometry")
     r0 = contact.wheel_radius
 
     def guided(body, bogies, wheelsets, decks, springs, n, n_free, static):
@@ -84,7 +90,7 @@ def build_creep_car(cfg: VehicleConfig | None = None, load: str = "AW2",
                 "creep_damping": np.column_stack([c_y, c_psi]), "creep_speed": speed,
                 "creep_jacobian": np.asarray(jac), "C_ground": C_ground}
 
-    return elastic_car(cfg, load, contact, guided)
+    return elastic_car(cfg, load, contact, guided, tilt_gravity=tilt_gravity)
 
 
 

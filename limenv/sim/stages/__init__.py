@@ -17,6 +17,7 @@ fixed point:           (the driver's loop)              Eqs. 1-3, 9, 18
   ``modal_solve``      ``modal``
   ``car_response``     ``car``                          Eq. 12
   ``lim_forces``       ``lim``                          Eqs. 1-3, 9
+  ``plate_clearance``  ``lim``                          the gap over the plate's shape
   contact update       the contact's role               (beyond the paper)
 ``newmark_update``     ``newmark``                      Newmark scheme of Eq. 13
 ``window_park``        ``modal``                        (viaducts, limenv.bridge.viaduct)
@@ -26,6 +27,7 @@ fixed point:           (the driver's loop)              Eqs. 1-3, 9, 18
 ``curve_outputs``      ``curve`` (on curves only)
 ``interface_forces``   ``outputs``                      Eq. 8
 contact outputs        the contact's role               Eqs. 8, 17; Sec. 3.3.3
+``track_plane_...``    ``outputs``                      wheel forces in the rail plane
 =====================  ===============================  ======================================
 
 Each stage is a compiled function (``inline="always"``: the driver compiles to one
@@ -46,7 +48,7 @@ from limenv.sim.stages.car import actuator_lag, apply_lim_forces, car_response, 
 from limenv.sim.stages.contact import apply_contact_forces, contact_forces, contact_input
 from limenv.sim.stages.creep import apply_creep_forces, creep_forces, creep_wheel_outputs
 from limenv.sim.stages.curve import curve_input, curve_outputs
-from limenv.sim.stages.lim import lim_forces
+from limenv.sim.stages.lim import lim_forces, plate_clearance
 from limenv.sim.stages.modal import (
     assemble_modal,
     modal_load,
@@ -63,6 +65,7 @@ from limenv.sim.stages.outputs import (
     contact_wheel_outputs,
     deck_outputs,
     interface_forces,
+    track_plane_wheel_outputs,
     wheel_outputs,
 )
 from limenv.sim.stages.track import track_input
@@ -71,6 +74,6 @@ __all__ = ["actuator_lag", "apply_contact_forces", "apply_creep_forces", "apply_
            "assemble_modal", "creep_forces", "creep_wheel_outputs",
            "car_outputs", "car_response", "car_rhs", "contact_forces", "curve_input", "curve_outputs", "contact_input",
            "contact_wheel_outputs", "deck_outputs", "interface_forces", "lim_forces", "modal_load",
-           "modal_solve", "newmark_history", "newmark_update", "track_input", "wheel_outputs",
-           "modal_solve_from", "window_fits", "window_outputs", "window_park",
-           "window_range"]
+           "modal_solve", "newmark_history", "newmark_update", "plate_clearance", "track_input",
+           "track_plane_wheel_outputs", "wheel_outputs", "modal_solve_from", "window_fits",
+           "window_outputs", "window_park", "window_range"]
