@@ -38,9 +38,10 @@ def advance(e) -> None:
     ``substeps`` physics steps, fewer for a passage whose end comes first (the others go
     on; the finished one is held)."""
     R = e.substeps
-    remaining = e.n_phys - e.taken
+    ep = e.episode
+    remaining = ep.n_phys - ep.taken
     if remaining.min() >= R:
-        _, e.done[:] = e.sim.step(R, e.currents, e.forces, out=e.rows)
+        _, ep.done[:] = e.sim.step(R, ep.currents, ep.forces, out=ep.step_rows)
     else:
         target = np.minimum(R, remaining)
         target[target < 1] = R  # passages past their end (awaiting a reset) just run
@@ -50,9 +51,9 @@ def advance(e) -> None:
         for level in np.unique(target):
             held = finished.any()
             saved = save(e, finished) if held else None
-            out, d = e.sim.step(int(level - start), e.currents, e.forces)
-            e.rows[:, start:level] = np.where(finished[:, None, None], e.rows[:, start:level],
-                                              out)
+            out, d = e.sim.step(int(level - start), ep.currents, ep.forces)
+            ep.step_rows[:, start:level] = np.where(finished[:, None, None],
+                                                    ep.step_rows[:, start:level], out)
             done[~finished] += d[~finished]
             if held:
                 restore(e, finished, saved)
@@ -60,29 +61,31 @@ def advance(e) -> None:
             start = int(level)
             if finished.all():
                 break
-        e.done[:] = done
-    e.last_row[:] = e.rows[np.arange(e.size), e.done - 1]
-    e.taken += e.done
-    e.steps += 1
+        ep.done[:] = done
+    ep.last_row[:] = ep.step_rows[np.arange(e.size), ep.done - 1]
+    ep.taken += ep.done
+    ep.steps += 1
 
 
 def evaluate_arrays(e, actions: np.ndarray, clipped: np.ndarray):
     """Reward (B,), evaluation output (B, len(FIELDS)), status (B,), terminated (B,) and
     truncated (B,) of the step just taken with ``actions`` (``clipped`` entries a row)."""
-    out = e.evaluator(e.rows, e.done)
+    ep = e.episode
+    out = e.evaluator(ep.step_rows, ep.done)
     B = e.size
     reward = np.empty(B)
     terminated = np.empty(B, dtype=bool)
     truncated = np.empty(B, dtype=bool)
     status = e.sim.state.status.copy()
     p = e.params
-    close_steps(out, actions, clipped.astype(np.int64), status, e.last_row, p.t_col, p.x_col,
-                e.taken, e.n_phys, e.steps, e.substeps, p.max_steps, p.weights, reward,
+    close_steps(out, actions, clipped.astype(np.int64), status, ep.last_row, p.t_col, p.x_col,
+                ep.taken, ep.n_phys, ep.steps, e.substeps, p.max_steps, p.weights, reward,
                 terminated, truncated)
     return reward, out, status, terminated, truncated
 
 
 def apply_controls(e, a: np.ndarray) -> None:
     """The controls of the clipped actions ``a`` as the action space defines them."""
-    e.forces[:, :e.n_susp] = a[:, :e.n_susp] * e.act_limits[:e.n_susp]
-    e.currents[:, :e.n_motor] = 1.0 + e.cfg.current_delta * a[:, e.n_susp:e.n_susp + e.n_motor]
+    ep = e.episode
+    ep.forces[:, :e.n_susp] = a[:, :e.n_susp] * e.act_limits[:e.n_susp]
+    ep.currents[:, :e.n_motor] = 1.0 + e.cfg.current_delta * a[:, e.n_susp:e.n_susp + e.n_motor]

@@ -242,8 +242,8 @@ def naive_observation(e) -> np.ndarray:
     from limenv.env.observation import OBS_BOUND
 
     st, B, om = e.sim.state, e.size, e.obs_map
-    src = np.concatenate([e.last_row, st.u.reshape(B, -1), st.ud.reshape(B, -1),
-                          st.udd.reshape(B, -1), st.f_act.reshape(B, -1), e.currents, st.q,
+    src = np.concatenate([e.episode.last_row, st.u.reshape(B, -1), st.ud.reshape(B, -1),
+                          st.udd.reshape(B, -1), st.f_act.reshape(B, -1), e.episode.currents, st.q,
                           st.qd, e.sim.passages.speed[:, None]], axis=1)
     assert src.shape[1] == om.src.size
     x = (src[:, om.index] - om.offset) * om.scale
@@ -269,14 +269,14 @@ def test_one_call_step_equals_the_step_by_step_path(observation):
         a = raw.clip(-1, 1)
         clipped = (np.abs(raw) > 1).sum(axis=1)
         # the controls as the action space defines them (control="both")
-        e2.forces[:] = a[:, :e2.n_susp] * e2.act_limits
-        e2.currents[:] = 1.0 + e2.cfg.current_delta * a[:, e2.n_susp:]
+        e2.episode.forces[:] = a[:, :e2.n_susp] * e2.act_limits
+        e2.episode.currents[:] = 1.0 + e2.cfg.current_delta * a[:, e2.n_susp:]
         env_oracle.advance(e2)  # also the last, shorter step of the passage
         want = (*env_oracle.evaluate_arrays(e2, a, clipped), naive_observation(e2), clipped)
         np.testing.assert_array_equal(e2.observe(), want[-2])
         for x, y in zip(got, want, strict=True):
             np.testing.assert_array_equal(x, y)
-        np.testing.assert_array_equal(e1.rows, e2.rows)
+        np.testing.assert_array_equal(e1.episode.step_rows, e2.episode.step_rows)
         if got[3][0] or got[4][0]:
             break
     assert got[4][0]  # truncated at the end of the passage
@@ -294,9 +294,9 @@ def test_passages_that_end_early_take_their_own_step_count(parallel):
     for env in (fused, twin):
         env.reset(seed=11)
     e1, e2 = fused._engine, twin._engine
-    assert len(set(e1.n_phys % e1.substeps)) > 1  # the passages end at different substeps
+    assert len(set(e1.episode.n_phys % e1.substeps)) > 1  # the passages end at different substeps
     rng = np.random.default_rng(4)
-    for _ in range(int(e1.n_phys.max() // e1.substeps) + 2):
+    for _ in range(int(e1.episode.n_phys.max() // e1.substeps) + 2):
         raw = rng.uniform(-1.2, 1.2, (3, e1.n_action))
         got = e1.step(raw.copy())
         a = raw.clip(-1, 1)
@@ -306,10 +306,10 @@ def test_passages_that_end_early_take_their_own_step_count(parallel):
                 naive_observation(e2))
         for x, y in zip(got, want, strict=False):
             np.testing.assert_array_equal(x, y)
-        np.testing.assert_array_equal(e1.rows, e2.rows)
+        np.testing.assert_array_equal(e1.episode.step_rows, e2.episode.step_rows)
         for f in env_oracle.STATE_FIELDS:
             np.testing.assert_array_equal(getattr(e1.sim.state, f), getattr(e2.sim.state, f))
-    assert (e1.taken >= e1.n_phys).all()
+    assert (e1.episode.taken >= e1.episode.n_phys).all()
 
 
 def test_truncation_at_the_end_of_the_passage_matches_the_time_limit():

@@ -83,8 +83,8 @@ def test_evaluation_of_solver_rows_equals_the_twin(env):
     rows, done = [], []
     for _ in range(6):
         env.step(rng.uniform(-1.0, 1.0, env.action_space.shape))
-        rows.append(u._engine.rows[0].copy())
-        done.append(int(u._engine.done[0]))
+        rows.append(u._engine.episode.step_rows[0].copy())
+        done.append(int(u._engine.episode.done[0]))
     rows, done = np.stack(rows), np.array(done, dtype=np.int64)
     engine = u._engine
     got = engine.evaluator(rows, done)

@@ -187,7 +187,7 @@ def test_rate_limit_bounds_each_command_change_as_a_naive_limiter_does():
         if k % 4 == 0:  # a change within the limit: the command is the action
             a = prev + 0.5 * step * rng.uniform(-1.0, 1.0, env.action_space.shape)
         _, _, _, _, info = env.step(a.astype(np.float32))
-        forces = env._engine.forces[0]
+        forces = env._engine.episode.forces[0]
         naive = np.clip(np.clip(a.astype(np.float32), -1, 1), prev - step, prev + step)
         assert np.allclose(forces / limits, naive, rtol=0, atol=1e-12)
         assert np.all(np.abs(forces / limits - prev) <= step + 1e-12)
@@ -211,7 +211,7 @@ def test_current_rate_limit_and_bad_rate_limits():
         for _ in range(3):
             info = env.step(np.full(env.action_space.shape, sign, dtype=np.float32))[4]
             assert info["action_rate_limited"] is True
-            cur = env._engine.currents[0].copy()
+            cur = env._engine.episode.currents[0].copy()
             assert np.allclose(np.abs(cur - prev), 0.05, rtol=0, atol=1e-12)
             prev = cur
     with pytest.raises(ValueError, match="action must be finite"):

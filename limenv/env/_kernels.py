@@ -11,7 +11,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from limenv.sim.kernel import advance_passage
+from limenv.sim.handle import advance, observation_sources, passage_status
 from limenv.sim.outputs import N_DIRECTIONS as N_DIR
 from limenv.sim.outputs import label_index
 
@@ -270,22 +270,24 @@ def _observe(last_row, u, ud, udd, f_act, currents, q, qd, speed, block, pos, of
 
 
 @njit(cache=True, inline="always")
-def _observe_state(p, st, params, state, out):
-    _observe(state.last_row, st.u, st.ud, st.udd, st.f_act, state.currents, st.q, st.qd,
-             p.speed, params.obs_block, params.obs_pos, params.obs_offset, params.obs_scale,
+def _observe_state(solver, params, episode, out):
+    u, ud, udd, f_act, q, qd, speed = observation_sources(solver)
+    _observe(episode.last_row, u, ud, udd, f_act, episode.currents, q, qd, speed,
+             params.obs_block, params.obs_pos, params.obs_offset, params.obs_scale,
              params.obs_bound, out)
 
 
 @njit(cache=True)
-def observe_passages(p, st, params, state, out):
+def observe_passages(solver, params, episode, out):
     """out[b, i] = clip((source[b, i] - offset[i]) * scale[i], -bound, bound), NaN -> 0, where
     source[b, i] is element ``pos[i]`` of block ``block[i]`` of passage ``b``'s source
     vector (``observation.SourceLayout.BLOCKS``: the last output row, u, u', u'', actuator
     forces, current factors, q, q', speed), read in place from those arrays; ``block``,
     ``pos``, ``offset``, ``scale``, ``bound`` are the ``obs_*`` fields of ``params``
-    (``EnvParams``), the arrays those of the solver's passage model ``p`` and state ``st``
-    and of ``state`` (``EnvState``)."""
-    _observe_state(p, st, params, state, out)
+    (``EnvParams``), the arrays those of the solver (``solver``: a
+    ``limenv.sim.SolverHandle``'s ``tuples``, read through
+    ``limenv.sim.handle.observation_sources``) and of ``episode`` (``EpisodeState``)."""
+    _observe_state(solver, params, episode, out)
 
 
 @njit(cache=True)
@@ -365,26 +367,38 @@ class EnvParams(NamedTuple):
     x_col: int  # ... of the front-axle position
 
 
-class EnvState(NamedTuple):
-    """What the environment step carries from one control step to the next, per passage
-    (leading ``B``; the solver's own state is in ``SolverArgs``)."""
+class EpisodeState(NamedTuple):
+    """The mutable state of a batch's episodes, per passage (leading ``B``), in one place
+    (``limenv.env.engine.PassageBatch.episode``; the solver's own state is behind its
+    ``limenv.sim.SolverHandle``). The compiled step reads and writes the first nine fields
+    and the trace; the rest belong to the Python side of the environments."""
 
     currents: np.ndarray  # (B, n_motors) current factors I/I0 applied
     forces: np.ndarray  # (B, n_actuators) actuator force commands [N]
     n_steps: np.ndarray  # (B,) int64 physics steps of this control step
-    rows: np.ndarray  # (B, substeps, width) solver output rows of the step
+    step_rows: np.ndarray  # (B, substeps, width) solver output rows of the step
     done: np.ndarray  # (B,) int64 physics steps the step took
     taken: np.ndarray  # (B,) int64 physics steps of the episode so far
     steps: np.ndarray  # (B,) int64 control steps of the episode so far
     n_phys: np.ndarray  # (B,) int64 physics steps of the passage
     last_row: np.ndarray  # (B, width) the last output row
+    trace: tuple  # the running trace (``limenv.env.trace.Trace``; capacity 0: none)
+    speed_kmh: np.ndarray  # (B,) train speed of the episode [km/h]
+    needs_reset: np.ndarray  # (B,) bool: the episode is over, or none started yet
+    never_reset: np.ndarray  # (B,) bool: no episode started yet
+    observation: np.ndarray  # (B, n_obs) float32 the last observation (interface on)
+    command: np.ndarray  # (B, n_action) the last command applied (rate limit)
+    pending: np.ndarray  # (B, n_action) the command of the step about to run (rate limit)
+    rate_limited: np.ndarray  # (B,) bool: the rate limit held the last command back
+    readings: np.ndarray  # (B, delay + 1, n_base) float32 the sensors' delay line
+    reading_head: np.ndarray  # (1,) int64 the newest entry of the delay line
 
 
 class StepOutput(NamedTuple):
     """What the compiled environment step writes for the caller, per passage."""
 
     ev: np.ndarray  # (B, len(FIELDS)) evaluation: terms, signals, costs, t, status, ...
-    status: np.ndarray  # (B,) int64 solver status
+    status_code: np.ndarray  # (B,) int64 solver status
     reward: np.ndarray  # (B,)
     terminated: np.ndarray  # (B,) bool
     truncated: np.ndarray  # (B,) bool
@@ -393,82 +407,71 @@ class StepOutput(NamedTuple):
 
 
 @njit(cache=True, inline="always")
-def _apply_actions(params, state, actions, res):
+def _apply_actions(params, episode, actions, res):
     return apply_actions(actions, res.clipped, params.act_limits, params.current_delta,
-                         params.n_susp, params.n_motor, state.forces, state.currents)
+                         params.n_susp, params.n_motor, episode.forces, episode.currents)
 
 
 @njit(cache=True, inline="always")
-def _physics_steps(m, p, st, ws, lay, contact, state, b):
-    """Passage ``b``'s physics steps of the control step (``advance_passage``)."""
-    state.done[b] = advance_passage(m, p, st, ws, contact, b, state.currents[b],
-                                    state.forces[b], state.n_steps[b], state.rows[b], lay)
-
-
-@njit(cache=True, inline="always")
-def _physics_serial(m, p, st, ws, lay, contact, state):
-    for b in range(state.done.shape[0]):
-        _physics_steps(m, p, st, ws, lay, contact, state, b)
-
-
-@njit(cache=True, inline="always")
-def _close_passages(p, st, params, state, actions, res, tr):
+def _close_passages(solver, params, episode, actions, res):
     """After the physics steps: the last rows, step counts and status, the evaluation
     (``evaluate_steps``, ``close_steps``), the observation (``observe_passages``) and the
     trace of passage 0 (``_trace_step``)."""
-    rows, done = state.rows, state.done
+    rows, done = episode.step_rows, episode.done
     for b in range(rows.shape[0]):
         for j in range(rows.shape[2]):
-            state.last_row[b, j] = rows[b, done[b] - 1, j]
-        state.taken[b] += done[b]
-        state.steps[b] += 1
-        res.status[b] = st.status[b]
+            episode.last_row[b, j] = rows[b, done[b] - 1, j]
+        episode.taken[b] += done[b]
+        episode.steps[b] += 1
+        res.status_code[b] = passage_status(solver, b)
     evaluate_steps(rows, done, params.eval_cols, params.eval_ref, params.term_cap,
                    params.dpp_failure, res.ev)
-    close_steps(res.ev, actions, res.clipped, res.status, state.last_row, params.t_col,
-                params.x_col, state.taken, state.n_phys, state.steps, params.substeps,
+    close_steps(res.ev, actions, res.clipped, res.status_code, episode.last_row, params.t_col,
+                params.x_col, episode.taken, episode.n_phys, episode.steps, params.substeps,
                 params.max_steps, params.weights, res.reward, res.terminated, res.truncated)
-    _observe_state(p, st, params, state, res.obs)
-    _trace_step(rows, done, state.taken, actions, res.reward, res.ev, res.obs, tr.obs,
-                tr.action, tr.reward, tr.out, tr.rows, tr.count)
+    _observe_state(solver, params, episode, res.obs)
+    tr = episode.trace
+    _trace_step(rows, done, episode.taken, actions, res.reward, res.ev, res.obs, tr.obs,
+                tr.action, tr.reward, tr.out, tr.solver_rows, tr.count)
 
 
-# Two entry points that differ only in their loop over the passages: numba's parallel flag
-# is per function, and a cached function that calls a parallel one crashes when it is loaded
-# from the cache. Its parallel loops take tuples only as the function's own arguments, so
-# both take the fields of ``limenv.sim.kernel.SolverArgs`` one by one.
+# Two entry points: the serial step in one call, and the halves around the solver's
+# multi-core step (numba's parallel flag is per function, and a cached function that calls
+# a parallel one crashes when it is loaded from the cache). The solver comes in as one
+# argument, a ``limenv.sim.SolverHandle``'s ``tuples``, which only ``limenv.sim.handle``'s
+# compiled accessors read.
 
 
 @njit(cache=True, nogil=True)
-def step_passages(m, p, st, ws, lay, cs, cp, cst, cw, params, state, actions, res, tr):
+def step_passages(solver, params, episode, actions, res):
     """One control step of every passage of a batch in one call: the actions (B, n_action)
     clipped and applied (``apply_actions``; a non-finite one returns 1 before anything
-    changes), ``state.n_steps[b]`` physics steps of passage ``b`` (``limenv.sim.kernel``;
-    ``substeps``, fewer in a passage's last control step), then the evaluation
-    (``evaluate_steps``, ``close_steps``) and the observation (``observe_passages``) into
-    ``res``; passage 0's step goes into the trace ``tr`` (a ``limenv.env.trace.Trace``;
-    capacity 0: no trace). ``m, p, st, ws, lay, cs, cp, cst, cw``: the solver's
-    ``SolverArgs`` (passed through as they are);
-    ``params``: ``EnvParams``; ``state``: ``EnvState``; ``res``: ``StepOutput``.
-    Returns 0."""
-    if _apply_actions(params, state, actions, res):
+    changes), ``episode.n_steps[b]`` physics steps of passage ``b``
+    (``limenv.sim.handle.advance``; ``substeps``, fewer in a passage's last control step),
+    then the evaluation (``evaluate_steps``, ``close_steps``) and the observation
+    (``observe_passages``) into ``res``; passage 0's step goes into ``episode.trace`` (a
+    ``limenv.env.trace.Trace``; capacity 0: no trace). ``solver``: the
+    ``SolverHandle.tuples``; ``params``: ``EnvParams``; ``episode``: ``EpisodeState``;
+    ``res``: ``StepOutput``. Returns 0."""
+    if _apply_actions(params, episode, actions, res):
         return 1
-    _physics_serial(m, p, st, ws, lay, (cs, cp, cst, cw), state)
-    _close_passages(p, st, params, state, actions, res, tr)
+    advance(solver, episode.currents, episode.forces, episode.n_steps, episode.step_rows,
+            episode.done)
+    _close_passages(solver, params, episode, actions, res)
     return 0
 
 
 @njit(cache=True, nogil=True)
-def begin_step(params, state, actions, res):
+def begin_step(params, episode, actions, res):
     """The first part of ``step_passages`` for a batch whose physics steps run over the CPU
-    cores (``limenv.sim.kernel.step_batch_parallel`` between this and ``end_step``): the
-    actions clipped and applied. Returns 1 for a non-finite action (nothing changed)."""
-    return _apply_actions(params, state, actions, res)
+    cores (``SolverHandle.advance_parallel`` between this and ``end_step``): the actions
+    clipped and applied. Returns 1 for a non-finite action (nothing changed)."""
+    return _apply_actions(params, episode, actions, res)
 
 
 @njit(cache=True, nogil=True)
-def end_step(p, st, params, state, actions, res, tr):
+def end_step(solver, params, episode, actions, res):
     """The last part of ``step_passages`` after the physics steps: evaluation, observation
     and trace (``_close_passages``). Returns 0."""
-    _close_passages(p, st, params, state, actions, res, tr)
+    _close_passages(solver, params, episode, actions, res)
     return 0

@@ -21,7 +21,9 @@ import numpy as np
 
 
 class RateLimiter:
-    """Rate limit of the commands of a ``PassageBatch``'s passages."""
+    """Rate limit of the commands of a ``PassageBatch``'s passages (the previous and the
+    pending command and the flags are the batch's ``EpisodeState`` fields ``command``,
+    ``pending``, ``rate_limited``)."""
 
     def __init__(self, cfg, engine):
         step = np.full(engine.n_action, np.inf)
@@ -32,26 +34,25 @@ class RateLimiter:
             step[engine.n_susp:] = cfg.current_rate_limit * cfg.ctrl_dt / cfg.current_delta
         self.max_change = step  # largest change of a command per control step [-]
         self.active = bool(np.isfinite(step).any())
-        self.last = np.zeros((engine.size, engine.n_action))
-        self._command = self.last.copy()
-        self.limited = np.zeros(engine.size, dtype=bool)  # per passage, of the last command
 
-    def command(self, actions: np.ndarray) -> np.ndarray:
+    def command(self, actions: np.ndarray, episode) -> np.ndarray:
         """The actions (B, n) to hand to the step: where the rate limit holds an entry
         back, the limited command; elsewhere the action itself (the step clips it and
-        counts it as clipped, and refuses a NaN or infinite one)."""
+        counts it as clipped, and refuses a NaN or infinite one). ``episode``: the
+        batch's ``EpisodeState``."""
         if not np.isfinite(actions).all():
             return actions  # refused by the step, before anything changes
         bounded = np.clip(actions, -1.0, 1.0)
-        held = np.clip(bounded, self.last - self.max_change, self.last + self.max_change)
-        self._command = held
+        last = episode.command
+        held = np.clip(bounded, last - self.max_change, last + self.max_change)
+        episode.pending[:] = held
         changed = held != bounded
-        self.limited = changed.any(axis=1)
+        episode.rate_limited[:] = changed.any(axis=1)
         return np.where(changed, held, actions)
 
-    def commit(self) -> None:
+    def commit(self, episode) -> None:
         """The step took the commands of the last ``command`` call."""
-        self.last[:] = self._command
+        episode.command[:] = episode.pending
 
-    def reset(self, b: int) -> None:
-        self.last[b] = 0.0
+    def reset(self, b: int, episode) -> None:
+        episode.command[b] = 0.0

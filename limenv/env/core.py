@@ -12,7 +12,6 @@ from limenv import validation as v
 from limenv.env._kernels import FIELDS, TRACE_STEPS
 from limenv.env.config import EnvConfig, config_signature
 from limenv.env.engine import STEP_BEFORE_RESET, PassageBatch, ResetNeeded
-from limenv.env.interface import ControlInterface
 from limenv.env.observation import OBS_BOUND
 from limenv.env.trace import StepTrace
 from limenv.sim import Results
@@ -427,13 +426,10 @@ class LimBridgeEnv(Env):
                                                  open_at_first_step=True)
         self.metadata = {**self.metadata, "render_fps": round(1.0 / self.config.ctrl_dt)}
         self._engine = PassageBatch(self.config, 1, parallel=False)
-        self._interface = ControlInterface(self.config, self._engine)
+        self._interface = self._engine.interface
         self.action_space = spaces.Box(-1.0, 1.0, (self._engine.n_action,), dtype=np.float32)
         self.observation_space = spaces.Box(-OBS_BOUND, OBS_BOUND,
                                             (self._interface.size,), dtype=np.float32)
-        self._stepped = False  # a step since the last reset (last_outputs has rows)
-        self._options: dict = {}
-        self._over = True
 
     @property
     def dt(self) -> float:
@@ -491,15 +487,12 @@ class LimBridgeEnv(Env):
     def episode_steps(self) -> int:
         """Control steps of the current episode's passage."""
         e = self._engine
-        return -(-int(e.n_phys[0]) // e.substeps)
+        return -(-int(e.episode.n_phys[0]) // e.substeps)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         opts = self._engine.check_options(options, reset_mask=False)
         self._engine.reset(0, self.np_random, opts)
-        self._speed_kmh = float(self._engine.speed_kmh[0])
-        self._stepped = False
-        self._over = False
         obs = self._interface.reset(0, self._engine.observe()[0], self.np_random)
         info = self._engine.reset_info(0)
         if self._recorder is not None:
@@ -507,8 +500,9 @@ class LimBridgeEnv(Env):
         return obs, info
 
     def step(self, action):
-        if self._over:
-            if not hasattr(self, "_speed_kmh"):
+        ep = self._engine.episode  # its needs_reset, never_reset, steps, speed_kmh
+        if ep.needs_reset[0]:
+            if ep.never_reset[0]:
                 raise ResetNeeded(STEP_BEFORE_RESET)
             raise ResetNeeded("the episode is over: call reset() before step()")
         a = self._interface.command(check_actions(action, self.action_space.shape))
@@ -520,12 +514,11 @@ class LimBridgeEnv(Env):
         self._interface.stepped()
         if self._interface.observes:
             obs = self._observe_step(obs, traced)
-        self._stepped = True
         term, trunc = bool(terminated[0]), bool(truncated[0])
-        self._over = term or trunc
-        info = info_from_row(out[0].tolist(), self._speed_kmh)
+        ep.needs_reset[0] = term or trunc
+        info = info_from_row(out[0].tolist(), float(ep.speed_kmh[0]))
         if self._interface.rate_limit.active:
-            info["action_rate_limited"] = bool(self._interface.rate_limit.limited[0])
+            info["action_rate_limited"] = bool(ep.rate_limited[0])
         obs, rew = obs[0], float(reward[0])
         if self._recorder is not None:
             self._recorder.on_step(self, a, obs, rew, term, trunc, info)
@@ -545,9 +538,9 @@ class LimBridgeEnv(Env):
         """Solver output rows (physics steps, width) of the last step, a fresh copy at each
         access (none after a reset)."""
         e = self._engine
-        if not self._stepped:
+        if e.episode.steps[0] == 0:  # none since the reset
             return np.zeros((0, self.batch.schema.width))
-        return e.rows[0, :e.done[0]].copy()
+        return e.last_outputs(0)
 
     def start_trace(self, capacity: int, stride: int = 1) -> StepTrace:
         """From the next step on, the compiled step also copies each control step of this
@@ -555,7 +548,8 @@ class LimBridgeEnv(Env):
         every ``stride``-th physics step into the returned ``limenv.env.trace.StepTrace``,
         which holds ``capacity`` steps (``take()`` empties it). For recorders: one trace at
         a time (``tracing``), ended by ``stop_trace``; RuntimeError while one runs."""
-        if not hasattr(self, "_speed_kmh"):
+        ep = self._engine.episode
+        if ep.never_reset[0]:
             raise RuntimeError("call reset() before start_trace()")
         if self.tracing:
             raise RuntimeError("a trace is running: stop_trace() it first")
@@ -563,7 +557,7 @@ class LimBridgeEnv(Env):
         stride = v.integer("stride", stride, 1)
         buffers = self._engine.start_trace(capacity, stride, self._interface.size)
         return StepTrace(buffers, INFO_COLUMNS.keys(), INFO_COLUMNS.values(),
-                         {"speed_kmh": self._speed_kmh})
+                         {"speed_kmh": float(ep.speed_kmh[0])})
 
     @property
     def tracing(self) -> bool:
@@ -611,7 +605,7 @@ def side_view(engine: PassageBatch, b: int, height: int = 120, width: int = 480)
     x_lo = -s.run_in - sim.train_axle_span
     x_hi = sim.bridge.length + s.run_out + sim.train_axle_span
     col = np.linspace(x_lo, x_hi, width)
-    row = engine.last_row[b]
+    row = engine.episode.last_row[b]
     schema = sim.schema
     vertical = label_index("direction", "vertical")
     span = sim.bridge.length / sim.bridge.n_spans

@@ -17,7 +17,7 @@ from limenv.compiled import FastCall, require_array
 from limenv.env._kernels import (
     FIELDS,
     EnvParams,
-    EnvState,
+    EpisodeState,
     StepOutput,
     begin_step,
     end_step,
@@ -25,13 +25,14 @@ from limenv.env._kernels import (
     step_passages,
 )
 from limenv.env.config import EnvConfig, check_load_cases, check_speed_range
+from limenv.env.interface import ControlInterface
 from limenv.env.observation import OBS_BOUND, ObservationMap
 from limenv.env.randomize import VehicleRandomizer
 from limenv.env.reward import DPP_FAILURE, TERM_CAP, TERMS, StepEvaluator, limit_step_cost
 from limenv.env.trace import make_trace
-from limenv.sim import BatchSimulator
+from limenv.sim import BatchSimulator, SolverHandle
 from limenv.sim.config import check_band, passage_steps
-from limenv.sim.kernel import STATUS_OK, step_batch_parallel
+from limenv.sim.handle import STATUS_OK
 from limenv.track.source import resolve_irregularity
 
 RESET_OPTIONS = ("speed_kmh", "load", "irregularity", "band")
@@ -80,7 +81,11 @@ def check_options(options, *, reset_mask: bool) -> dict:
 
 class PassageBatch:
     """``B`` passages stepped together: controls, partial final steps, observations,
-    reward terms and signals as arrays over the batch."""
+    reward terms and signals as arrays over the batch.
+
+    The solver is reached through its ``limenv.sim.SolverHandle`` (``solver``); the
+    episodes' mutable state is one ``EpisodeState`` (``episode``), the only owner of its
+    arrays; ``interface`` is the ``ControlInterface`` of the passages."""
 
     def __init__(self, cfg: EnvConfig, n: int, parallel: bool = False):
         self.cfg = cfg
@@ -91,9 +96,10 @@ class PassageBatch:
         # before the cars are built: on creep contacts they are built for the speed
         self.check_passage(cfg.speed_range[0], "speed_kmh")
         self.sim = BatchSimulator([self.base] * n, parallel=parallel)
+        self.solver = SolverHandle(self.sim)
         self.size = n
         self.substeps = cfg.substeps
-        sim = self.sim
+        sim, solver = self.sim, self.solver
         names = sim.car.actuator_names
         per_car = np.array([cfg.max_lateral_force if "lateral" in nm else cfg.max_vertical_force
                             for nm in names])
@@ -101,9 +107,9 @@ class PassageBatch:
         self.n_susp = sim.n_actuators if cfg.controls_suspension else 0
         self.n_motor = sim.n_motors if cfg.controls_motors else 0
         self.n_action = self.n_susp + self.n_motor
-        self.obs_map = ObservationMap(sim, cfg, self.act_limits)
+        self.obs_map = ObservationMap(sim, solver, cfg, self.act_limits)
         self._current_delta = float(cfg.current_delta)
-        self.evaluator = StepEvaluator(sim, cfg)
+        self.evaluator = StepEvaluator(sim.schema, solver, cfg)
         self.weights = {"carbody_acc": cfg.w_carbody_acc, "gap": cfg.w_gap, "qp": cfg.w_qp,
                         "effort": cfg.w_effort,
                         "failure": (limit_step_cost({"carbody_acc": cfg.w_carbody_acc,
@@ -119,42 +125,58 @@ class PassageBatch:
         self._step_passages = FastCall(step_passages)
         if self.parallel:
             self._begin, self._end = FastCall(begin_step), FastCall(end_step)
-            self._physics = FastCall(step_batch_parallel)
         om, ev = self.obs_map, self.evaluator
-        lay = sim.layout
+        schema = sim.schema
         # what the compiled step only reads, made once
         self.params = EnvParams(
             act_limits=np.ascontiguousarray(self.act_limits, dtype=float),
             current_delta=self._current_delta, n_susp=int(self.n_susp),
             n_motor=int(self.n_motor), substeps=int(self.substeps), max_steps=self._max_steps,
-            weights=self._weight_array, eval_cols=ev.cols, eval_ref=ev.ref,
+            weights=self._weight_array, eval_cols=ev.columns, eval_ref=ev.ref,
             term_cap=float(TERM_CAP), dpp_failure=float(DPP_FAILURE),
             obs_block=np.ascontiguousarray(om.block, dtype=np.int64),
             obs_pos=np.ascontiguousarray(om.pos, dtype=np.int64), obs_offset=om.offset,
-            obs_scale=om.scale, obs_bound=float(OBS_BOUND), t_col=int(lay.t),
-            x_col=int(lay.x_front))
+            obs_scale=om.scale, obs_bound=float(OBS_BOUND), t_col=schema.column("t"),
+            x_col=schema.column("x_front"))
         # the row a reset leaves: train at its start, every gap at the design gap
-        self.reset_row = np.zeros(sim.schema.width)
+        self.reset_row = np.zeros(schema.width)
         for name in ("gap", "gap_min"):
-            sim.schema.view(self.reset_row[None], name)[:] = sim.shared.lim_z0
-        self.reset_row[sim.schema.column("x_front")] = sim.x_front0
-        # what it carries from one control step to the next
-        self.state = EnvState(
+            schema.view(self.reset_row[None], name)[:] = solver.design_gap
+        self.reset_row[schema.column("x_front")] = solver.start_position
+        self.randomizer = VehicleRandomizer(cfg)
+        self.interface = ControlInterface(cfg, self)
+        self.episode = self._new_episodes()
+
+    def _new_episodes(self) -> EpisodeState:
+        """The state of ``size`` passages before their first reset."""
+        n, sim, face = self.size, self.sim, self.interface
+        n_base = self.obs_map.size
+        return EpisodeState(
             currents=np.ones((n, sim.n_motors)), forces=np.zeros((n, sim.n_actuators)),
             n_steps=np.zeros(n, dtype=np.int64),
-            rows=np.zeros((n, self.substeps, sim.schema.width)),
+            step_rows=np.zeros((n, self.substeps, sim.schema.width)),
             done=np.ones(n, dtype=np.int64), taken=np.zeros(n, dtype=np.int64),
             steps=np.zeros(n, dtype=np.int64),
             n_phys=np.array([sim.n_steps(b) for b in range(n)], dtype=np.int64),
-            last_row=np.tile(self.reset_row, (n, 1)))
-        st = self.state
-        self.currents, self.forces, self.rows, self.done = st.currents, st.forces, st.rows, st.done
-        self.last_row, self.n_phys, self.taken, self.steps = (st.last_row, st.n_phys, st.taken,
-                                                              st.steps)
-        self.scenarios = [self.base] * n
-        self.speed_kmh = np.full(n, self.base.speed_kmh)
-        self.randomizer = VehicleRandomizer(cfg, sim)
-        self.stop_trace()
+            last_row=np.tile(self.reset_row, (n, 1)),
+            trace=make_trace(0, 0, 1, n_base, self.n_action, sim.schema.width),
+            speed_kmh=np.full(n, self.base.speed_kmh),
+            needs_reset=np.ones(n, dtype=bool), never_reset=np.ones(n, dtype=bool),
+            observation=np.zeros((n, face.size), dtype=np.float32),
+            command=np.zeros((n, self.n_action)), pending=np.zeros((n, self.n_action)),
+            rate_limited=np.zeros(n, dtype=bool),
+            readings=np.zeros((n, face.sensors.delay + 1, n_base), dtype=np.float32),
+            reading_head=np.zeros(1, dtype=np.int64))
+
+    @property
+    def scenarios(self) -> list:
+        """The scenario of each passage's episode (the batch's own list, read-only here)."""
+        return self.sim.scenarios
+
+    @property
+    def trace(self):
+        """The running trace's buffers (``limenv.env.trace.Trace``; capacity 0: none)."""
+        return self.episode.trace
 
     def start_trace(self, capacity: int, stride: int, n_obs: int | None = None):
         """Trace buffers (``limenv.env.trace``) that the one-call step fills with passage
@@ -163,9 +185,9 @@ class PassageBatch:
         ``n_obs`` entries, default the base observation's; the step writes those)."""
         rows = capacity * -(-self.substeps // stride)  # at most that many rows a step
         n_obs = self.obs_map.size if n_obs is None else n_obs
-        self.trace = make_trace(capacity, rows, stride, n_obs, self.n_action,
-                                self.sim.schema.width)
-        return self.trace
+        trace = make_trace(capacity, rows, stride, n_obs, self.n_action, self.sim.schema.width)
+        self.episode = self.episode._replace(trace=trace)
+        return trace
 
     @property
     def tracing(self) -> bool:
@@ -174,8 +196,8 @@ class PassageBatch:
     def stop_trace(self, trace=None) -> None:
         """End the trace (only if it is ``trace``, when given)."""
         if trace is None or trace is self.trace:
-            self.trace = make_trace(0, 0, 1, self.obs_map.size, self.n_action,
-                                    self.sim.schema.width)
+            self.episode = self.episode._replace(trace=make_trace(
+                0, 0, 1, self.obs_map.size, self.n_action, self.sim.schema.width))
 
     # -- episodes ------------------------------------------------------------------
 
@@ -220,7 +242,7 @@ class PassageBatch:
             step = replace(self.base, band=band).track_grid_step
         except ValueError as exc:  # the scenario's checks of a band
             raise ValueError(f"options['band']: {exc}") from None
-        table = self.sim.irr_dx
+        table = self.solver.irregularity_step
         if step < table * (1.0 - 1e-12):
             raise ValueError(
                 f"options['band'] = ({band[0]:g}, {band[1]:g}) needs an irregularity table "
@@ -251,15 +273,17 @@ class PassageBatch:
             scenario.speed_kmh, scenario.load, scenario.irregularity, scenario.band)
         self.sim.reset(b, rng, None if same else scenario)
         if self.randomizer.active:
-            self.randomizer.apply(self.sim, b, scenario, rng)
-        self.scenarios[b] = self.sim.scenarios[b]
-        self.speed_kmh[b] = self.scenarios[b].speed_kmh
-        self.n_phys[b] = self.sim.n_steps(b)
-        self.taken[b] = 0
-        self.steps[b] = 0
-        self.currents[b] = 1.0
-        self.forces[b] = 0.0
-        self.last_row[b] = self.reset_row
+            self.randomizer.apply(self.solver, b, scenario, rng)
+        ep = self.episode
+        ep.speed_kmh[b] = self.scenarios[b].speed_kmh
+        ep.n_phys[b] = self.sim.n_steps(b)
+        ep.taken[b] = 0
+        ep.steps[b] = 0
+        ep.currents[b] = 1.0
+        ep.forces[b] = 0.0
+        ep.last_row[b] = self.reset_row
+        ep.needs_reset[b] = False
+        ep.never_reset[b] = False
 
     # -- stepping ------------------------------------------------------------------
 
@@ -267,8 +291,7 @@ class PassageBatch:
         """(B, n_obs) float32 observations of the current state (after a reset; a step
         returns its own)."""
         out = np.empty((self.size, self.obs_map.size), dtype=np.float32)
-        sim = self.sim
-        _observe_passages(sim.passages, sim.state, self.params, self.state, out)
+        _observe_passages(self.solver.tuples, self.params, self.episode, out)
         return out
 
     def info_arrays(self, out: np.ndarray, status: np.ndarray, clipped: np.ndarray) -> dict:
@@ -277,7 +300,7 @@ class PassageBatch:
         ev = {k: out[:, i] for i, k in enumerate(FIELDS)}
         ev["status"] = status
         ev["action_clipped"] = clipped
-        ev["speed_kmh"] = self.speed_kmh.copy()
+        ev["speed_kmh"] = self.episode.speed_kmh.copy()
         return ev
 
     def step(self, actions: np.ndarray):
@@ -296,31 +319,34 @@ class PassageBatch:
             raise ValueError(f"actions must have shape {(self.size, self.n_action)}, "
                              f"got {actions.shape}")
         R = self.substeps
-        n_steps = self.state.n_steps
-        np.subtract(self.n_phys, self.taken, out=n_steps)
+        ep = self.episode
+        n_steps = ep.n_steps
+        np.subtract(ep.n_phys, ep.taken, out=n_steps)
         n_steps[(n_steps < 1) | (n_steps > R)] = R
         B = self.size
-        res = StepOutput(ev=np.zeros((B, len(FIELDS))), status=np.empty(B, dtype=np.int64),
+        res = StepOutput(ev=np.zeros((B, len(FIELDS))), status_code=np.empty(B, dtype=np.int64),
                          reward=np.empty(B), terminated=np.empty(B, dtype=bool),
                          truncated=np.empty(B, dtype=bool),
                          obs=np.empty((B, self.obs_map.size), dtype=np.float32),
                          clipped=np.empty(B, dtype=np.int64))
         if self.parallel:
-            failed = self._begin(self.params, self.state, actions, res)
+            failed = self._begin(self.params, ep, actions, res)
             if not failed:
-                st = self.state
-                self._physics(*self.sim.solver, st.currents, st.forces, st.n_steps, st.rows,
-                              st.done)
-                self._end(self.sim.solver.passages, self.sim.solver.state, self.params, st, actions,
-                          res, self.trace)
+                self.solver.advance_parallel(ep.currents, ep.forces, ep.n_steps, ep.step_rows,
+                                             ep.done)
+                self._end(self.solver.tuples, self.params, ep, actions, res)
         else:
-            failed = self._step_passages(*self.sim.solver, self.params, self.state, actions,
-                                         res, self.trace)
+            failed = self._step_passages(self.solver.tuples, self.params, ep, actions, res)
         if failed:
             raise ValueError(f"action must be finite, got {actions!r}")
-        return (res.reward, res.ev, res.status, res.terminated, res.truncated, res.obs,
+        return (res.reward, res.ev, res.status_code, res.terminated, res.truncated, res.obs,
                 res.clipped)
 
+    def last_outputs(self, b: int) -> np.ndarray:
+        """Solver output rows of passage ``b``'s last step (a copy)."""
+        ep = self.episode
+        return ep.step_rows[b, :ep.done[b]].copy()
+
     def reset_info(self, b: int) -> dict:
-        return {"t": 0.0, "x_front": float(self.sim.x_front0),
+        return {"t": 0.0, "x_front": self.solver.start_position,
                 "speed_kmh": float(self.scenarios[b].speed_kmh), "status": STATUS_OK}

@@ -17,17 +17,18 @@ from limenv.env.sensing import SensorChain
 
 
 class ControlInterface:
-    """Rate limit, sensors and preview of the passages of ``engine``."""
+    """Rate limit, sensors and preview of the passages of ``engine`` (a ``PassageBatch``,
+    whose ``episode`` holds their state: the last observation, the commands, the delay
+    line)."""
 
     def __init__(self, cfg, engine):
         om = engine.obs_map
         self._engine = engine
         self.rate_limit = RateLimiter(cfg, engine)
-        self.sensors = SensorChain(cfg, om.labels, om.scale, engine.size)
+        self.sensors = SensorChain(cfg, om.labels, om.scale)
         self.preview = TrackPreview(cfg, engine)
         self.labels = om.labels + self.preview.labels
         self.observes = self.sensors.active or self.preview.size > 0
-        self.last = np.zeros((engine.size, len(self.labels)), dtype=np.float32)
         self._all = np.arange(engine.size)
 
     @property
@@ -39,12 +40,14 @@ class ControlInterface:
 
     def command(self, actions: np.ndarray) -> np.ndarray:
         """The actions (B, n) to step with."""
-        return self.rate_limit.command(actions) if self.rate_limit.active else actions
+        if not self.rate_limit.active:
+            return actions
+        return self.rate_limit.command(actions, self._engine.episode)
 
     def stepped(self) -> None:
         """The step with the last ``command`` ran."""
         if self.rate_limit.active:
-            self.rate_limit.commit()
+            self.rate_limit.commit(self._engine.episode)
 
     # -- observations ---------------------------------------------------------------
 
@@ -53,15 +56,16 @@ class ControlInterface:
         """Observation of passage ``b`` just reset (``obs_row`` its true base observation;
         the sensor noise of the reading from ``rng``), a new array; ``obs_row`` itself when
         the interface does not shape observations (None may be given then)."""
-        self.rate_limit.reset(b)
+        ep = self._engine.episode
+        self.rate_limit.reset(b, ep)
         if not self.observes:
             return obs_row
         n_base = obs_row.shape[0]
-        self.last[b, :n_base] = self.sensors.reset(b, obs_row, rng)
+        last = ep.observation
+        last[b, :n_base] = self.sensors.reset(b, obs_row, rng, ep.readings)
         if self.preview.size:
-            self.last[b, n_base:] = self.preview.observe(self._engine.last_row,
-                                                         np.array([b]))[0]
-        return self.last[b].copy()
+            last[b, n_base:] = self.preview.observe(ep.last_row, np.array([b]))[0]
+        return last[b].copy()
 
     def step(self, obs: np.ndarray, stepped: np.ndarray, rngs) -> np.ndarray:
         """Observations (B, size) after a step from the true base observations ``obs``;
@@ -69,20 +73,21 @@ class ControlInterface:
         next (``reset``) and keep their last observation until then."""
         if not self.observes:
             return obs
-        base = self.sensors.step(obs, stepped, rngs)
+        ep = self._engine.episode
+        last = ep.observation
+        base = self.sensors.step(obs, stepped, rngs, ep.readings, ep.reading_head)
         n_base = base.shape[1]
         if stepped.all():
-            self.last[:, :n_base] = base
+            last[:, :n_base] = base
             if self.preview.size:
-                self.last[:, n_base:] = self.preview.observe(self._engine.last_row,
-                                                             self._all)
+                last[:, n_base:] = self.preview.observe(ep.last_row, self._all)
         else:
             rows = np.flatnonzero(stepped)
-            self.last[rows, :n_base] = base[rows]
+            last[rows, :n_base] = base[rows]
             if self.preview.size:
-                self.last[rows, n_base:] = self.preview.observe(self._engine.last_row, rows)
-        return self.last.copy()
+                last[rows, n_base:] = self.preview.observe(ep.last_row, rows)
+        return last.copy()
 
     def current(self) -> np.ndarray:
         """The last observation of every passage, a new array."""
-        return self.last.copy()
+        return self._engine.episode.observation.copy()

@@ -3,7 +3,8 @@
 Every entry is ``(source value - offset) * scale`` of one element of a flat per-passage
 source vector (the last output row of the step, then the mechanical state and the
 controls, in the order of ``SourceLayout``; ``limenv.env._kernels.observe_passages`` reads
-its elements in place from the solver's arrays). Scales make the entries of order one on the paper case;
+its elements in place from the solver's arrays, through ``limenv.sim.handle``'s named
+views). Scales make the entries of order one on the paper case;
 values are clipped to ``[-OBS_BOUND, OBS_BOUND]`` (non-finite ones after a numerical
 failure become 0 or the bound) so that the observation space always contains them.
 """
@@ -53,14 +54,15 @@ class SourceLayout:
 
 
 class ObservationMap:
-    """Selection, offsets and scales of the observation entries of one configuration."""
+    """Selection, offsets and scales of the observation entries of one configuration
+    (``sim`` the ``BatchSimulator``, ``solver`` its ``limenv.sim.SolverHandle``)."""
 
-    def __init__(self, sim, cfg, act_limits: np.ndarray):
+    def __init__(self, sim, solver, cfg, act_limits: np.ndarray):
         sc = sim.schema
         n_cars = cfg.scenario.n_cars
-        nm = sim.shared.motor_dofs.shape[0]
-        na = sim.passages.B_act.shape[2]
-        n_modes = sim.shared.diag_a.shape[0]
+        nm = solver.motors_per_car
+        na = solver.actuators_per_car
+        n_modes = solver.n_modes
         # position of "<body> <motion>" among a car's DOF, in the solver's order
         index = {name: i for i, name in enumerate(sim.car.dof_names)}
         n_dof = len(index)  # the car's DOF: each car's block of u, u', u'' is this long
@@ -70,7 +72,7 @@ class ObservationMap:
 
         self.src = SourceLayout(sc.width, n_cars, n_cars * na, n_cars * nm, n_modes, n_dof)
         o = self.src.offset
-        z0 = float(sim.shared.lim_z0)
+        z0 = solver.design_gap
         entries: list[tuple[str, int, float, float]] = []
 
         def add(label, index, scale, offset=0.0):
@@ -113,7 +115,7 @@ class ObservationMap:
                             add(f"car {c} {body} {motion} {name}",
                                 o[name] + c * n_dof + dof(body, motion), 1.0 / scale)
                 actuators(c)
-            peak = self.mode_peaks(sim.shared.shape, sim.shared.elem_len)
+            peak = self.mode_peaks(solver.mode_shape_coefficients, solver.element_length)
             # the solver's modal vector holds the kept modes in its own order: list them by
             # their number in the structure (as ``limenv bridge`` prints it), ascending
             number = np.asarray(sim.kept_modes) + 1

@@ -27,27 +27,10 @@ import numpy as np
 
 from limenv.env.observation import OBS_BOUND
 from limenv.env.realism import preview_points
+from limenv.sim.handle import table_values as table_values  # the solver's interpolation
 
 COMPONENTS = (("vertical", 2), ("lateral", 0), ("roll", 1))  # name, wheelset table column
 IRR_SCALE = 1e-3  # irregularity scale of a preview entry [m], [rad]
-
-
-def table_values(irr: np.ndarray, x0: np.ndarray, dx: float, x: np.ndarray,
-                 rows: np.ndarray | None = None) -> np.ndarray:
-    """Irregularity values (R, P, 3 table components) at positions ``x`` (R, P) from the
-    tables ``irr[rows]`` (of ``irr`` (B, n_grid, 3, 3); default every row) starting at
-    ``x0[rows]`` with spacing ``dx``: the solver's cubic Hermite interpolation of (value,
-    slope), clamped at the table ends."""
-    rows = np.arange(irr.shape[0]) if rows is None else rows
-    n = irr.shape[1]
-    p = np.clip((x - x0[rows, None]) / dx, 0.0, n - 1.0)
-    i = np.minimum(p.astype(np.int64), n - 2)  # p >= 0: the floor
-    s = (p - i)[..., None]
-    s2 = s * s
-    b = rows[:, None]
-    lo, hi = irr[b, i], irr[b, i + 1]  # (B, P, 3 components, value / slope / curvature)
-    return ((2 * s2 * s - 3 * s2 + 1) * lo[..., 0] + (s2 * s - 2 * s2 + s) * dx * lo[..., 1]
-            + (3 * s2 - 2 * s2 * s) * hi[..., 0] + (s2 * s - s2) * dx * hi[..., 1])
 
 
 class TrackPreview:
@@ -72,7 +55,7 @@ class TrackPreview:
         self.labels = tuple(name.format(comp) for comp, _ in COMPONENTS for name in names)
         self.columns = [col for _, col in COMPONENTS]
         self._x_col = sim.schema.column("x_front")
-        self._sim = sim
+        self._solver = engine.solver
 
     @property
     def size(self) -> int:
@@ -81,9 +64,7 @@ class TrackPreview:
     def observe(self, last_row: np.ndarray, rows: np.ndarray) -> np.ndarray:
         """Preview entries (len(rows), size) float32 of passages ``rows`` with the front axle
         where their ``last_row`` says."""
-        passages = self._sim.passages
         x = last_row[rows, self._x_col][:, None] + self.offsets[None, :]
-        values = table_values(passages.irr, passages.irr_x0, float(self._sim.shared.irr_dx), x,
-                              rows)
+        values = self._solver.track_irregularity(x, rows)
         out = values[:, :, self.columns].transpose(0, 2, 1).reshape(len(rows), self.size)
         return np.clip(out / IRR_SCALE, -OBS_BOUND, OBS_BOUND).astype(np.float32)

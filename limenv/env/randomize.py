@@ -15,7 +15,8 @@ same track and speed with and without randomisation), from the environment's
 
 A tolerance draws one factor per parameter: every spring (damper) of a kind keeps the
 same value, so the car stays symmetric (the solver's sparse car matrices assume it; a
-draw that would break their pattern raises RuntimeError). Every car of the train shares
+draw that would break their pattern raises RuntimeError,
+``limenv.sim.SolverHandle.set_vehicle_parameters``). Every car of the train shares
 the draw. Suspension components are accepted against a tolerance on the stiffness or on
 the damping force at a reference velocity that the component's specification states:
 EN 13913:2003 (elastomer-based mechanical parts, e.g. primary rubber springs; its
@@ -41,11 +42,6 @@ STIFFNESSES = ("primary_vertical_stiffness", "primary_lateral_stiffness",
                "secondary_vertical_stiffness", "secondary_lateral_stiffness")
 DAMPINGS = ("primary_vertical_damping", "primary_lateral_damping",
             "secondary_vertical_damping", "secondary_lateral_damping")
-# the sparse patterns of the compiled car matrices: (matrices, count and column fields)
-PATTERNS = ((("T0", "T1"), "t_count", "t_cols"), (("T2",), "t2_count", "t2_cols"),
-            (("M", "C"), "uu_count", "uu_cols"), (("K_uw", "C_uw"), "uw_count", "uw_cols"),
-            (("Q", "C_wu"), "wu_count", "wu_cols"),
-            (("K_ww", "C_ww", "M_ww"), "ww_count", "ww_cols"))
 
 
 def with_payload(vehicle, fraction: float):
@@ -63,25 +59,13 @@ def with_payload(vehicle, fraction: float):
                    + (mass - tare) * vehicle.gravity / 4.0)
 
 
-def _allowed(sim) -> list[tuple[tuple[str, ...], np.ndarray]]:
-    out = []
-    for names, count_field, cols_field in PATTERNS:
-        count, cols = getattr(sim.shared, count_field), getattr(sim.shared, cols_field)
-        mask = np.zeros(getattr(sim.passages, names[0]).shape[1:], dtype=bool)
-        for k in range(count.size):
-            mask[k, cols[k, :count[k]]] = True
-        out.append((names, mask))
-    return out
-
-
 class VehicleRandomizer:
-    """Per-episode vehicle parameters of an ``EnvConfig`` for a ``BatchSimulator``."""
+    """Per-episode vehicle parameters of an ``EnvConfig``."""
 
-    def __init__(self, cfg, sim):
+    def __init__(self, cfg):
         self.payload_range = cfg.payload_range
         self.stiffness_tolerance = float(cfg.stiffness_tolerance)
         self.damping_tolerance = float(cfg.damping_tolerance)
-        self._allowed = _allowed(sim) if self.active else []
 
     @property
     def active(self) -> bool:
@@ -109,13 +93,9 @@ class VehicleRandomizer:
                              f"(AW0) and crush (AW2) masses itself: {name} must be 'AW2', "
                              f"got {cases!r}")
 
-    def apply(self, sim, b: int, scenario, rng: np.random.Generator) -> None:
-        """Passage ``b`` of ``sim`` (just reset with ``scenario``, the episode's nominal
-        one) takes a vehicle drawn around ``scenario.vehicle``."""
-        sim.load_car(b, replace(scenario, vehicle=self.draw(scenario.vehicle, rng)))
-        model = sim.passages
-        for names, mask in self._allowed:
-            for name in names:
-                if np.any((getattr(model, name)[b] != 0.0) & ~mask):
-                    raise RuntimeError(f"the drawn vehicle fills entries of {name} outside "
-                                       "the sparse pattern the batch was built with")
+    def apply(self, solver, b: int, scenario, rng: np.random.Generator) -> None:
+        """Passage ``b`` of ``solver`` (a ``limenv.sim.SolverHandle``, just reset with
+        ``scenario``, the episode's nominal one) takes a vehicle drawn around
+        ``scenario.vehicle``."""
+        solver.set_vehicle_parameters(
+            b, replace(scenario, vehicle=self.draw(scenario.vehicle, rng)))

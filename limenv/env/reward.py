@@ -48,18 +48,19 @@ def max_step_cost(weights: dict[str, float]) -> float:
 
 
 class StepEvaluator:
-    """Terms, signals and costs of a batch of control steps from the solver outputs."""
+    """Terms, signals and costs of a batch of control steps from the solver outputs
+    (columns of the ``OutputSchema`` ``schema``; the design gap from the
+    ``limenv.sim.SolverHandle`` ``solver``)."""
 
-    def __init__(self, sim, cfg):
-        m = sim.shared
-        sc = sim.schema
+    def __init__(self, schema, solver, cfg):
+        sc = schema
         # Q/P per wheel (qp_wheel): under every contact the same definition
         spans = [x for name in ("carbody_acc", "gap", "gap_min", "qp_wheel", "dpp")
                  for x in (sc[name].offset, sc[name].stop)]
-        self.cols = EvalColumns(*spans, sc["deck_disp"].offset, sc["deck_acc"].offset,
-                                sc.size("span"))
+        self.columns = EvalColumns(*spans, sc["deck_disp"].offset, sc["deck_acc"].offset,
+                                   sc.size("span"))
         lim = cfg.scenario.vehicle.lim
-        self.ref = EvalRefs(inv_acc=1.0 / ACC_REF, z0=float(m.lim_z0), inv_gap=1.0 / GAP_REF,
+        self.ref = EvalRefs(inv_acc=1.0 / ACC_REF, z0=solver.design_gap, inv_gap=1.0 / GAP_REF,
                             inv_qp=1.0 / cfg.qp_limit, qp_limit=float(cfg.qp_limit),
                             dpp_limit=float(cfg.dpp_limit), gap_lo=float(lim.valid_gap_min),
                             gap_hi=float(lim.valid_gap_max))
@@ -70,5 +71,5 @@ class StepEvaluator:
         require_array("rows", rows, np.float64, 3)
         require_array("done", done, np.int64, 1)
         out = np.zeros((rows.shape[0], len(FIELDS)))
-        _evaluate_steps(rows, done, self.cols, self.ref, TERM_CAP, DPP_FAILURE, out)
+        _evaluate_steps(rows, done, self.columns, self.ref, TERM_CAP, DPP_FAILURE, out)
         return out

@@ -82,17 +82,16 @@ def noise_rms(cfg, label: str) -> float:
 
 
 class SensorChain:
-    """Noise and delay of the base observation of ``n`` passages (``labels`` and
-    ``scale`` of ``limenv.env.observation.ObservationMap``)."""
+    """Noise and delay of the base observation (``labels`` and ``scale`` of
+    ``limenv.env.observation.ObservationMap``). The delay line is the caller's:
+    ``buffer`` (B, delay + 1, len(labels)) float32 and ``head`` (1,) int64, the fields
+    ``readings`` and ``reading_head`` of the batch's ``EpisodeState``."""
 
-    def __init__(self, cfg, labels: tuple[str, ...], scale: np.ndarray, n: int):
+    def __init__(self, cfg, labels: tuple[str, ...], scale: np.ndarray):
         sigma = np.array([noise_rms(cfg, label) for label in labels]) * np.abs(scale)
         self.noisy = np.flatnonzero(sigma > 0.0)
         self.sigma = sigma[self.noisy]  # in observation units
         self.delay = int(cfg.sensor_delay)
-        width = len(labels)
-        self.buffer = np.zeros((n, self.delay + 1, width), dtype=np.float32)
-        self.head = 0
 
     @property
     def active(self) -> bool:
@@ -105,24 +104,28 @@ class SensorChain:
             np.minimum(x, OBS_BOUND, out=x)
             row[self.noisy] = np.maximum(x, -OBS_BOUND, out=x)
 
-    def reset(self, b: int, row: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    def reset(self, b: int, row: np.ndarray, rng: np.random.Generator,
+              buffer: np.ndarray) -> np.ndarray:
         """The reading of passage ``b`` at its reset (``row`` the true observation, kept):
-        it fills the delay line."""
+        it fills the delay line ``buffer``."""
         reading = row.copy()
         self.measure(reading, rng)
-        self.buffer[b] = reading
+        buffer[b] = reading
         return reading
 
-    def step(self, obs: np.ndarray, stepped: np.ndarray, rngs) -> np.ndarray:
+    def step(self, obs: np.ndarray, stepped: np.ndarray, rngs, buffer: np.ndarray,
+             head: np.ndarray) -> np.ndarray:
         """Readings after a step: ``obs`` (B, n) the true observations, of which the rows
         ``stepped`` took the step (the others are reset next); noise of row ``b`` from
-        ``rngs[b]``. Returns the delayed readings, a new array."""
+        ``rngs[b]``; the delay line ``buffer`` moves on (``head``). Returns the delayed
+        readings, a new array."""
         readings = obs.copy()
         if self.noisy.size:
             for b in (range(len(rngs)) if stepped.all() else np.flatnonzero(stepped)):
                 self.measure(readings[b], rngs[b])
         if self.delay == 0:
             return readings
-        self.head = (self.head + 1) % (self.delay + 1)
-        self.buffer[:, self.head] = readings
-        return self.buffer[:, (self.head + 1) % (self.delay + 1)].copy()
+        h = (int(head[0]) + 1) % (self.delay + 1)
+        head[0] = h
+        buffer[:, h] = readings
+        return buffer[:, (h + 1) % (self.delay + 1)].copy()

@@ -31,7 +31,7 @@ class Trace(NamedTuple):
     action: np.ndarray  # (capacity, n_action)
     reward: np.ndarray  # (capacity,)
     out: np.ndarray  # (capacity, len(FIELDS)): evaluation rows
-    rows: np.ndarray  # (row capacity, width): solver output rows
+    solver_rows: np.ndarray  # (row capacity, width): solver output rows
     count: np.ndarray  # int64 at TRACE_STEPS, TRACE_ROWS, TRACE_STRIDE, TRACE_DROPPED: steps held,
     # rows held, stride, steps not recorded
 
@@ -42,7 +42,7 @@ def make_trace(capacity: int, rows: int, stride: int, n_obs: int, n_action: int,
     count[TRACE_STRIDE] = stride
     return Trace(obs=np.zeros((capacity, n_obs), dtype=np.float32),
                  action=np.zeros((capacity, n_action)), reward=np.zeros(capacity),
-                 out=np.zeros((capacity, len(FIELDS))), rows=np.zeros((rows, width)),
+                 out=np.zeros((capacity, len(FIELDS))), solver_rows=np.zeros((rows, width)),
                  count=count)
 
 
@@ -107,7 +107,7 @@ class StepTrace:
         info = self._info(out)
         taken = {"env_step": np.arange(self.taken + 1, self.taken + n + 1, dtype=np.int64),
                  "t": out[:, _T].copy(), "obs": b.obs[:n].copy(), "action": b.action[:n].copy(),
-                 "reward": b.reward[:n].copy(), "info": info, "rows": b.rows[:r].copy()}
+                 "reward": b.reward[:n].copy(), "info": info, "rows": b.solver_rows[:r].copy()}
         self.taken += n
         b.count[TRACE_STEPS] = 0
         b.count[TRACE_ROWS] = 0

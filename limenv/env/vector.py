@@ -13,7 +13,6 @@ from gymnasium.vector.utils import batch_space
 from limenv.env.config import EnvConfig, config_signature
 from limenv.env.core import check_actions, side_view
 from limenv.env.engine import STEP_BEFORE_RESET, PassageBatch, ResetNeeded
-from limenv.env.interface import ControlInterface
 from limenv.env.observation import OBS_BOUND
 from limenv.env.parallelism import choose_parallel
 from limenv.env.reward import COSTS, SIGNALS, TERMS
@@ -78,7 +77,7 @@ class LimBridgeVectorEnv(VectorEnv):
                          "autoreset_mode": mode}
         self.parallel = choose_parallel(parallel, num_envs, self.config.scenario.n_cars)
         self._engine = PassageBatch(self.config, num_envs, parallel=self.parallel)
-        self._interface = ControlInterface(self.config, self._engine)
+        self._interface = self._engine.interface
         self.single_action_space = spaces.Box(-1.0, 1.0, (self._engine.n_action,),
                                               dtype=np.float32)
         self.single_observation_space = spaces.Box(
@@ -87,9 +86,9 @@ class LimBridgeVectorEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self._rngs: list[np.random.Generator | None] = [None] * num_envs
         self._rng_seeds: list[int | None] = [None] * num_envs
-        self._needs_reset = np.ones(num_envs, dtype=bool)
-        self._never_reset = np.ones(num_envs, dtype=bool)
-        self._all_reset = False  # no entry of _never_reset left (checked every step)
+        # every sub-environment has been reset (``never_reset`` of the engine's episode
+        # state all False), kept so that a step need not check
+        self._all_reset = False
         self._sub_envs: tuple[SubEnvironment, ...] | None = None
 
     @property
@@ -135,10 +134,8 @@ class LimBridgeVectorEnv(VectorEnv):
         self._engine.reset(b, rng, options or {})
         observes = self._interface.observes
         self._interface.reset(b, self._engine.observe()[b] if observes else None, rng)
-        self._needs_reset[b] = False
         if not self._all_reset:
-            self._never_reset[b] = False
-            self._all_reset = not self._never_reset.any()
+            self._all_reset = not self._engine.episode.never_reset.any()
 
     def sub_env_rng(self, b: int) -> np.random.Generator:
         """The random generator of sub-environment ``b`` (seeded from entropy if it has
@@ -179,7 +176,8 @@ class LimBridgeVectorEnv(VectorEnv):
             self._raise_reset_needed("step")
         a = self._interface.command(check_actions(actions, self.action_space.shape))
         e = self._engine
-        pending = self._needs_reset.copy()
+        ep = e.episode  # its needs_reset and rate_limited
+        pending = ep.needs_reset.copy()
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
             stepped = ~pending
         elif pending.any():
@@ -192,7 +190,7 @@ class LimBridgeVectorEnv(VectorEnv):
         obs = self._interface.step(obs, stepped, self._rngs)
         ev = e.info_arrays(out, status, clipped)
         if self._interface.rate_limit.active:
-            ev["action_rate_limited"] = self._interface.rate_limit.limited.copy()
+            ev["action_rate_limited"] = ep.rate_limited.copy()
         finished = terminated | truncated
         infos: dict = {}
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
@@ -203,7 +201,7 @@ class LimBridgeVectorEnv(VectorEnv):
                 reward[pending] = 0.0
                 terminated[pending] = False
                 truncated[pending] = False
-            self._needs_reset = finished & stepped
+            ep.needs_reset[:] = finished & stepped
             infos = self._step_infos(ev, stepped, pending)
         elif self.autoreset_mode == AutoresetMode.SAME_STEP:
             if finished.any():
@@ -219,7 +217,7 @@ class LimBridgeVectorEnv(VectorEnv):
             else:
                 infos = self._step_infos(ev, stepped, np.zeros_like(stepped))
         else:
-            self._needs_reset = finished.copy()
+            ep.needs_reset[:] = finished
             infos = self._step_infos(ev, stepped, np.zeros_like(stepped))
         return obs, reward, terminated, truncated, infos
 
@@ -228,9 +226,9 @@ class LimBridgeVectorEnv(VectorEnv):
         if key == "t":
             return np.zeros(self.num_envs)
         if key == "x_front":
-            return np.full(self.num_envs, float(e.sim.x_front0))
+            return np.full(self.num_envs, e.solver.start_position)
         if key == "speed_kmh":
-            return e.speed_kmh.copy()
+            return e.episode.speed_kmh.copy()
         return np.zeros(self.num_envs, dtype=np.int64)
 
     def _reset_infos(self, mask: np.ndarray) -> dict:
@@ -285,7 +283,7 @@ class LimBridgeVectorEnv(VectorEnv):
         return infos
 
     def _raise_reset_needed(self, call: str) -> None:
-        never = np.flatnonzero(self._never_reset).tolist()
+        never = np.flatnonzero(self._engine.episode.never_reset).tolist()
         what = (STEP_BEFORE_RESET if call == "step"
                 else "Cannot call `env.render()` before calling `env.reset()`")
         raise ResetNeeded(f"{what} (sub-environments {never} were never reset)")
@@ -346,7 +344,7 @@ class SubEnvironment:
     def episode_steps(self) -> int:
         """Control steps of the current episode's passage."""
         e = self._venv._engine
-        return -(-int(e.n_phys[self._index]) // e.substeps)
+        return -(-int(e.episode.n_phys[self._index]) // e.substeps)
 
     @property
     def max_episode_steps(self) -> int | None:
@@ -396,7 +394,7 @@ class SubEnvironment:
         venv = self._venv
         if venv.render_mode != "rgb_array":
             return None
-        if venv._never_reset[self._index]:
+        if venv._engine.episode.never_reset[self._index]:
             venv._raise_reset_needed("render")
         return side_view(venv._engine, self._index)
 
