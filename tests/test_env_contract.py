@@ -210,8 +210,7 @@ def test_one_episode_state_without_aliases(vector):
     env.reset(seed=1)
     env.step(np.zeros(env.action_space.shape))
     engine, face = env._engine, env._interface
-    assert engine.episode is not ep or True  # a trace replaces the tuple, not its arrays
-    ep = engine.episode
+    assert engine.episode is ep  # updated in place
     assert not ep.never_reset.any() and (ep.steps == 1).all()
     owners = {"env": env, "engine": engine, "interface": face, "rate_limit": face.rate_limit,
               "sensors": face.sensors, "preview": face.preview, "randomizer": engine.randomizer}
