@@ -36,7 +36,6 @@ from limenv.sim.handle import STATUS_OK
 from limenv.track.source import resolve_irregularity
 
 RESET_OPTIONS = ("speed_kmh", "load", "irregularity", "band")
-_observe_passages = FastCall(observe_passages)
 
 
 class ResetNeeded(GymResetNeeded, RuntimeError):
@@ -122,7 +121,9 @@ class PassageBatch:
         # between the actions and the evaluation (a compiled function calling a parallel
         # one cannot be cached)
         self.parallel = bool(parallel)
+        # typed at their first calls: per batch, whose solver tuples depend on the contact
         self._step_passages = FastCall(step_passages)
+        self._observe_passages = FastCall(observe_passages)
         if self.parallel:
             self._begin, self._end = FastCall(begin_step), FastCall(end_step)
         om, ev = self.obs_map, self.evaluator
@@ -291,7 +292,7 @@ class PassageBatch:
         """(B, n_obs) float32 observations of the current state (after a reset; a step
         returns its own)."""
         out = np.empty((self.size, self.obs_map.size), dtype=np.float32)
-        _observe_passages(self.solver.tuples, self.params, self.episode, out)
+        self._observe_passages(self.solver.tuples, self.params, self.episode, out)
         return out
 
     def info_arrays(self, out: np.ndarray, status: np.ndarray, clipped: np.ndarray) -> dict:
