@@ -63,8 +63,8 @@ def advance(e) -> None:
                 break
         ep.done[:] = done
     ep.last_row[:] = ep.step_rows[np.arange(e.size), ep.done - 1]
-    ep.taken += ep.done
-    ep.steps += 1
+    ep.taken[:] += ep.done
+    ep.steps[:] += 1
 
 
 def evaluate_arrays(e, actions: np.ndarray, clipped: np.ndarray):
