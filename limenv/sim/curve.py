@@ -87,13 +87,15 @@ def coordinate_frames(car, cfg, wheel_radius: float):
     """Per coordinate of the car (free DOF, then interface coordinates): its motion code
     (LATERAL, ROLL, YAW, VERTICAL, 0 for pitch), its body's station from the car centre [m],
     the height of its body's centre of gravity above the rail [m] and its lateral position
-    (the rails under the wheels at +-B, every other body on the centre line) [m]."""
+    (the rails under the wheels at +-B, every other body on the centre line) [m]. A reaction
+    plate has the height of its bogie's centre of gravity, where the LIM attraction's
+    element joins the two (limenv.vehicle.car.lim_attraction)."""
     names = list(car.dof_names) + list(car.iface_names)
     n_free = len(car.dof_names)
     axles, bogies = cfg.axle_offsets(), cfg.bogie_offsets()
     r0 = wheel_radius
     heights = {"car body": r0 + cfg.h3 + cfg.h2 + cfg.h1, "front bogie": r0 + cfg.h3,
-               "rear bogie": r0 + cfg.h3}
+               "rear bogie": r0 + cfg.h3, "plate 0": r0 + cfg.h3, "plate 1": r0 + cfg.h3}
     guided = car.creep is not None
     kind = np.zeros(len(names), dtype=np.int64)
     station = np.zeros(len(names))
@@ -158,7 +160,33 @@ def curve_forcing(car, cfg, grid: CurveGrid, speed: float, xc: np.ndarray):
     C = np.block([[car.C, car.C_uw], [car.C_uw.T, car.C_ww]])
     nf, ni = car.n_free, car.n_iface
     M = np.block([[car.M, np.zeros((nf, ni))], [np.zeros((ni, nf)), car.M_ww]])
-    return -(A @ M.T) - T @ K.T - speed * (dT @ C.T)
+    f = -(A @ M.T) - T @ K.T - speed * (dT @ C.T)
+    lateral_offset = ((a.lateral(xb) - a.lateral(xc) - s * psi_c)
+                      - height[None, :] * (phi_b - phi_c))
+    _add_absent_lateral_offsets(car, K, lat, lateral_offset, f)
+    return f
+
+
+def _add_absent_lateral_offsets(car, K, lat, lateral_offset, f):
+    """The strain of the frame offsets of bodies without a lateral coordinate (the reaction
+    plates: they follow the track, so their frame's lateral offset moves them too).
+
+    Their lateral column of K is absent, but a lateral translation of the whole car strains
+    nothing (elastic springs and preloads alike), so the column's entry in such a body's own
+    rows is ``-sum_j K[i, y_j]`` over the lateral coordinates present: the body's frame
+    offset ``e_i`` adds ``-K[i, y_i] e_i = (K t_lat)[i] e_i`` to its rows. Without the
+    gravitational stiffness no element couples a plate to lateral motion (the term is
+    zero); with it the LIM attraction's preload, turning with the plate, puts the moment
+    ``F_0 (y_bogie - y_plate)`` on the plate, which the frame offset of the bogie alone
+    would make a spurious ``F_0 e_bogie`` (1.7 kN m per plate at the 52 mm versine of a
+    bogie on R = 300 m). f (k, n) is completed in place."""
+    names = list(car.dof_names) + list(car.iface_names)
+    has_lateral = {name.rsplit(" ", 1)[0] for name, is_lat in zip(names, lat, strict=True)
+                   if is_lat}
+    coupling = K[:, lat].sum(axis=1)
+    for i, name in enumerate(names):
+        if name.rsplit(" ", 1)[0] not in has_lateral and coupling[i] != 0.0:
+            f[:, i] += coupling[i] * lateral_offset[:, i]
 
 
 def uncompensated_acceleration(grid: CurveGrid, speed: float, gravity: float, x) -> np.ndarray:
