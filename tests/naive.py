@@ -197,7 +197,16 @@ def naive_curve_forcing(car, cfg, grid, v, xc):
     K = np.block([[car.K, car.K_uw], [car.K_uw.T, car.K_ww]])
     C = np.block([[car.C, car.C_uw], [car.C_uw.T, car.C_ww]])
     M = np.block([[car.M, np.zeros((nf, ni))], [np.zeros((ni, nf)), car.M_ww]])
-    return -M @ A - K @ T - v * C @ dT
+    f = -M @ A - K @ T - v * C @ dT
+    # a reaction plate has no lateral coordinate, yet it lies in its bogie's frame: the LIM
+    # attraction's preload couples its roll to the bogie's lateral displacement relative to
+    # it, so the frame's offset (the bogie's T, the element joining the two at the bogie's
+    # centre of gravity) strains nothing there
+    names = list(car.dof_names) + list(car.iface_names)
+    for m, (_, roll) in enumerate(car.motor_iface):
+        bogie_y = names.index(("front", "rear")[m] + " bogie y")
+        f[nf + roll] += K[nf + roll, bogie_y] * T[bogie_y]
+    return f
 
 
 class DenseTwin:

@@ -142,14 +142,31 @@ def test_steady_curving_quasi_static(contact):
       the gravitational stiffness of tilted bodies the roll comes from the suspension alone.)
     - The lateral forces of the wheelsets on the track sum to -M a_nc (M the car's mass)
       within 1 %.
-    - Wheel-load transfer. The roll equilibrium of the whole car about the line of the
-      lateral wheel-rail forces, the pseudo-forces -m_i a_nc acting at the heights z_i of
-      the centres of gravity, the wheel loads at +-B (B the vertical contact's half
-      spacing) and the LIM roll moments M_m on the reaction plates (the attraction is
-      internal between bogie and plate, but the plate sits on the track), reads
-      B sum_l (P_R - P_L) = a_nc sum_i m_i z_i + sum_m M_m (the gravity of a body rolled on
-      its suspension is not in the car matrices, so its lateral shift adds nothing); the
-      simulated transfer is within 3 % of it.
+    - Wheel-load transfer: the exact static roll balance of the whole car (bodies, wheelsets
+      and reaction plates) about the x axis of the car centre's track frame, on the line of
+      the lateral wheel-rail forces, with the external forces only (the suspension, its
+      preloads and their geometric stiffness, and the LIM are internal). Every body's DOF
+      is in its own track frame at its station s, which lies e(s) = s^2 / (2R) (the versine)
+      to the side of the car centre's: its CG is at Y = e(s) + y (y its lateral DOF; the
+      car body's e = 0; the rigid contact's wheelsets y = 0), at the height H of ``_heights``.
+      The moments: the pseudo-force with gravity's in-plane part, -m a_nc at H, gives
+      +m a_nc H; the weight -m g at Y gives -m g Y; the rail reactions of wheelset l, the
+      loads P_L, P_R at Y_l +- B (the contact points turn with the wheelset), give
+      B (P_L - P_R) + (P_L + P_R) Y_l; the track holds each plate m down against the
+      attraction F_m, which acts at its motor, i.e. at the bogie's Y_m (the attraction's
+      preload turning with the plate: the moment F_m (y_bogie - y_plate)), and against the
+      LIM's roll moment M_m on the plate: -F_m Y_m - M_m. The sum vanishes:
+
+          B sum_l (P_R - P_L) = a_nc sum_i m_i H_i - g sum_i m_i Y_i + sum_l P_l Y_l
+                                - sum_m (F_m Y_m + M_m).
+
+      The weights and the loads nearly cancel in the middle sums, leaving each weight times
+      its offset from the bodies carrying it: the car body's CG sits e(l) - y_c (42 mm on
+      the rigid contact) outboard of its bogies' frames, which is 20 kN of the 48 kN there.
+      The simulated transfer is within 3 % of it (the balance is exact: to 0.05 %).
+    - The plates' roll reaction: the car's force on each plate's roll coordinate (what loads
+      the deck) is that moment, F_0 y_bogie + M_m (F_0 the static attraction the preload
+      carries; the plate lies in its bogie's frame, so the frame's versine strains nothing).
     """
     R, h, kmh = 300.0, 0.06, 60.0
     res, sim = _steady(contact, R, h, kmh)
@@ -168,9 +185,38 @@ def test_steady_curving_quasi_static(contact):
     P = res["wheel_load"][-1, 0]
     transfer = float((P[:, 1] - P[:, 0]).sum())
     B = sim.batch.car.contact_half_spacing
-    lim_moment = float(sim.batch.state.lim_w[0, 0, :, 1].sum())
-    expected = (a_nc * sum(m * z for m, z in _heights(contact, cfg)) + lim_moment) / B
-    assert transfer == pytest.approx(expected, rel=0.03)
+    assert transfer == pytest.approx(_roll_balance(sim, R, a_nc, P) / B, rel=0.03)
+    car, u = sim.batch.car, sim.batch.state.u[0, 0]
+    fk, lim = sim.batch.ws.fk[0, 0], sim.batch.state.lim_w[0, 0]
+    for m, ((_, roll), bogie) in enumerate(zip(car.motor_iface, ("front", "rear"), strict=True)):
+        y_bogie = u[list(car.dof_names).index(f"{bogie} bogie y")]
+        expected = car.static_lim_force[m] * y_bogie + lim[m, 1]
+        assert fk[roll] == pytest.approx(expected, rel=1e-4)
+
+
+def _roll_balance(sim, radius: float, a_nc: float, P: np.ndarray) -> float:
+    """The right-hand side of the roll balance of ``test_steady_curving_quasi_static`` from
+    the final state of a single car on the arc of radius R (every body on it)."""
+    cfg, car = sim.scenario.vehicle, sim.batch.car
+    names = list(car.dof_names)
+    u = sim.batch.state.u[0, 0]
+    lim = sim.batch.state.lim_w[0, 0]  # per plate: attraction F, roll moment M
+
+    def y(body: str) -> float:
+        return float(u[names.index(f"{body} y")]) if f"{body} y" in names else 0.0
+
+    def at(station: float, body: str) -> float:
+        return station ** 2 / (2 * radius) + y(body)
+
+    (m_c, h_c), (m_t2, h_t), (m_w4, h_w) = _heights(sim.scenario.contact, cfg)
+    bogies = [at(x, f"{n} bogie") for x, n in zip(cfg.bogie_offsets(), ("front", "rear"),
+                                                   strict=True)]
+    axles = [at(x, f"wheelset {l}") for l, x in enumerate(cfg.axle_offsets())]
+    moment = a_nc * (m_c * h_c + m_t2 * h_t + m_w4 * h_w)
+    moment -= cfg.gravity * (m_c * y("car body") + m_t2 / 2 * sum(bogies) + m_w4 / 4 * sum(axles))
+    moment += sum(float(P[l].sum()) * axles[l] for l in range(len(axles)))
+    moment -= sum(lim[m, 0] * bogies[m] + lim[m, 1] for m in range(len(bogies)))
+    return float(moment)
 
 
 def test_tight_curve_flange_contact_and_nadal():
