@@ -121,6 +121,42 @@ def _closed_form_roll_moment(cfg: VehicleConfig, load: str, theta: float) -> flo
     return 2 * ((Wc / 2) * (theta * (h1 + h2 + h3) - yc) + Wt * (theta * h3 - yt) - F0 * yt)
 
 
+def _cross_level_balance(sim, theta: float, P: np.ndarray) -> float:
+    """The exact static roll balance of the car on a track rolled by theta, in fixed axes,
+    about the line of the lateral wheel-rail forces (the axle on the rigid-track contacts,
+    the rail head on creep: r0 below the axle), from the car's final state; the suspension,
+    its preloads and the LIM are internal. The external moments: each weight -m g at its
+    CG's lateral displacement y (the DOF; the wheelsets' where they have one), -m g y; the
+    rail reactions of wheelset l, the loads P_L, P_R normal to the rail plane at its contact
+    points, B (P_L - P_R) + (P_L + P_R) y_l; the track holding plate m against the
+    attraction F_m and the LIM roll moment M_m. The attraction's preload acts between the
+    bogie's and the plate's points at the bogie's CG (limenv.vehicle.car.lim_attraction),
+    normal to the plate rolled by theta: on the plate the vertical -F_m at the bogie's
+    y_m (the preload's moment F_m (y_bogie - y_plate)) and the lateral F_m theta at the
+    height H_m of the bogie's CG above the line, taken by the track since the plate has no
+    lateral coordinate: -(F_m (y_m + theta H_m) + M_m). So
+
+        B sum_l (P_R - P_L) = -g sum_i m_i y_i + sum_l P_l y_l - sum_m (F_m (y_m + theta H_m)
+                                                                       + M_m).
+    """
+    cfg, car = sim.scenario.vehicle, sim.batch.car
+    names = list(car.dof_names)
+    u = sim.batch.state.u[0, 0]
+    lim = sim.batch.state.lim_w[0, 0]
+
+    def y(body: str) -> float:
+        return float(u[names.index(f"{body} y")]) if f"{body} y" in names else 0.0
+
+    bogies = [y(f"{n} bogie") for n in ("front", "rear")]
+    axles = [y(f"wheelset {l}") for l in range(len(cfg.axle_offsets()))]
+    height = cfg.h3 + (0.365 if sim.scenario.contact == "creep" else 0.0)
+    moment = -cfg.gravity * (cfg.car_body_mass_for("AW2") * y("car body")
+                             + cfg.bogie_mass * sum(bogies) + cfg.wheelset_mass * sum(axles))
+    moment += sum(float(P[l].sum()) * axles[l] for l in range(len(axles)))
+    moment -= sum(lim[m, 0] * (bogies[m] + theta * height) + lim[m, 1] for m in range(2))
+    return float(moment)
+
+
 @pytest.fixture(scope="module")
 def cross_level_csv(tmp_path_factory):
     """Left rail up, right rail down by CROSS_LEVEL / 2, reached over a 20 m cosine ramp
@@ -140,19 +176,27 @@ def test_static_cross_level_moves_load_to_the_low_rail(cross_level_csv, contact)
     past the ramp): the wheelsets' lateral force in the plane of the rails (the outputs'
     frame with ``tilt_gravity``) sums to the weight component -W theta (W the car's weight:
     the LIM attraction lies normal to the plate), each wheel's force is in that plane, and
-    the load transfer sum B (P_R - P_L) is the closed-form roll moment. Without
-    ``tilt_gravity`` (the earlier model) the loads stay equal and no lateral force appears."""
+    the load transfer sum B (P_R - P_L) is the closed-form roll moment. At the end of the
+    run (the car at rest on the rigid exit, still on the cross-level) the transfer is the
+    exact roll balance of its simulated displacements within 1 % (``_cross_level_balance``).
+    Without ``tilt_gravity`` (the earlier model) the loads stay equal and no lateral force
+    appears."""
     cfg = VehicleConfig()
     B = cfg.contact_half_spacing
     theta = CROSS_LEVEL / (2 * B)
     W = cfg.car_mass("AW2") * cfg.gravity
     out = {}
     for tilt in (True, False):
-        res = Simulator(Scenario(speed_kmh=SPEED, n_cars=1, irregularity=cross_level_csv,
-                                 contact=contact, tilt_gravity=tilt)).run(seed=1)
+        sim = Simulator(Scenario(speed_kmh=SPEED, n_cars=1, irregularity=cross_level_csv,
+                                 contact=contact, tilt_gravity=tilt))
+        res = sim.run(seed=1)
         window = (res.time > 19.0) & (res.time < 20.0)
         out[tilt] = {k: res.signals[k][window].mean(axis=0)[0]
                      for k in ("wheel_load", "lateral_force", "wheel_lateral_force")}
+        if tilt:
+            P_end = res["wheel_load"][-1, 0]
+            end = float(np.sum(B * (P_end[:, 1] - P_end[:, 0])))
+            assert end == pytest.approx(_cross_level_balance(sim, theta, P_end), rel=0.01)
     P, H, Q = (out[True][k] for k in ("wheel_load", "lateral_force", "wheel_lateral_force"))
     assert float(np.sum(H)) == pytest.approx(-W * theta, rel=0.03)
     if contact != "creep":  # all of H on the flange-side wheel, each in the rail plane
