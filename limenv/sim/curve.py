@@ -29,6 +29,9 @@ all as forcing of the existing equations (the car matrices are not changed):
    ``f = -M A - K T - V C dT/dx`` over the free and interface coordinates together; on the
    free rows it drives the car, on the interface rows it adds to the force on the track
    (a rigid motion of the whole car strains no spring, so the frame of reference drops out).
+   The reaction plates have no lateral coordinate, yet their frame's offset moves them: with
+   the gravitational stiffness it strains the LIM attraction's preload, through the column
+   K lacks (``_add_absent_lateral_offsets``).
 3. Kinematics of the creep contact (limenv.vehicle.guidance): the wheelset's yaw rate
    relative to the rails is its rate in the track frame plus ``V kappa``, which adds
    ``-b kappa`` to the left wheel's longitudinal creepage (``+b kappa`` to the right one's)
