@@ -77,7 +77,7 @@ class PaperCase:
 def env_passage(speed_kmh: float, load: str, irregularity: str, seed: int,
                 keep_rows: bool = False, band=(1.0, 80.0), short_wave: str = "none",
                 contact: str = "rigid", preset: str = "training_task",
-                ctrl_dt: float = PASSIVE_CTRL_DT):
+                ctrl_dt: float = PASSIVE_CTRL_DT, plate_follows_track: bool = True):
     """One passive passage through ``gym.make("LimBridge-v0", preset=preset)`` with the
     given track and contact, in control steps of ``ctrl_dt`` [s] (``PASSIVE_CTRL_DT``;
     zero action, so the rows do not depend on it); returns its summary row, which names
@@ -89,7 +89,7 @@ def env_passage(speed_kmh: float, load: str, irregularity: str, seed: int,
 
     env = gym.make("LimBridge-v0", preset=preset, speed_kmh=speed_kmh, load=load,
                    irregularity=irregularity, band=tuple(band), short_wave=short_wave,
-                   contact=contact, ctrl_dt=ctrl_dt)
+                   contact=contact, ctrl_dt=ctrl_dt, plate_follows_track=plate_follows_track)
     results = rollout(env, None, seed).results
     env.close()
     row = summary_row(results, seed, preset=preset)

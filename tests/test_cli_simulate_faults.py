@@ -27,16 +27,20 @@ def bump_profile(path):
     return write_profile_csv(path, MeasuredProfile(x, np.vstack([z, z, zero, zero])))
 
 
-@pytest.mark.parametrize(("contact", "status", "text"), [
-    ("rigid", STATUS_COLLISION, "motor struck the reaction plate"),
-    ("creep", STATUS_CONTACT_NOT_CONVERGED, "wheel-rail contact iteration did not converge"),
+@pytest.mark.parametrize(("contact", "follows", "status", "text"), [
+    # the plate follows the bump and a motor strikes it; over a flat plate the motor rises
+    # with the bump and the creep wheels' contact iteration fails first
+    ("rigid", True, STATUS_COLLISION, "motor struck the reaction plate"),
+    ("creep", False, STATUS_CONTACT_NOT_CONVERGED,
+     "wheel-rail contact iteration did not converge"),
 ])
 def test_stopped_passage_reports_one_line_and_keeps_its_outputs(tmp_path, capsys, contact,
-                                                                   status, text):
+                                                                   follows, status, text):
     profile = bump_profile(tmp_path / "bump.csv")
     history = tmp_path / "stopped.parquet"
+    plate = "--plate-follows-track" if follows else "--no-plate-follows-track"
     code = main(["simulate", "--profile", str(profile), "--cars", "1", "--modes", "8",
-                 "--contact", contact, "--history", str(history), "--json"])
+                 "--contact", contact, plate, "--history", str(history), "--json"])
     out, err = capsys.readouterr()
     assert code == EXIT_STOPPED
     assert err.count("\n") == 1 and text in err and "Traceback" not in err
@@ -45,7 +49,7 @@ def test_stopped_passage_reports_one_line_and_keeps_its_outputs(tmp_path, capsys
     # the partial history is the passage the Python API keeps in its exception, bit for bit
     with pytest.raises(SimulationError) as caught:
         Simulator(scenario_from(irregularity=str(profile), n_cars=1, n_modes=8,
-                                contact=contact)).run(seed=1)
+                                contact=contact, plate_follows_track=follows)).run(seed=1)
     kept = caught.value.results
     data, _ = read_history(history)
     np.testing.assert_array_equal(data["t [s]"], kept.time)

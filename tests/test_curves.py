@@ -222,9 +222,13 @@ def _roll_balance(sim, radius: float, a_nc: float, P: np.ndarray) -> float:
 def test_tight_curve_flange_contact_and_nadal():
     """On R = 150 m the conical wheelset cannot roll freely inside the flangeway
     (r0 b0 / (lambda_e R) = 35 mm against 9 mm): the leading wheelset of each bogie runs in
-    flange contact on the outer (right) rail, and the per-wheel Q/P of the leading outer
-    wheel rises with the cant deficiency (0, 65, 110 mm at 50 km/h), staying below Nadal's
-    flange-climb limit (tan d - mu) / (1 + mu tan d) for a 70 degree flange and mu = 0.3."""
+    flange contact on the outer (right) rail. With the cant deficiency (0, 65, 110 mm at
+    50 km/h) the leading outer wheel's lateral force Y and its load Q both rise (the car's
+    uncompensated force goes to the outer rail, and the car's roll moves load there), and
+    its per-wheel Q/P (EN 14363 Y/Q) stays below Nadal's flange-climb limit
+    (tan d - mu) / (1 + mu tan d) for a 70 degree flange and mu = 0.3. (With gravity on the
+    tilted bodies the load moves to the outer wheel about as fast as its lateral force
+    grows: Y/Q stays within 1 % of 0.585 here; without it Y/Q rose from 0.589 to 0.626.)"""
     R, kmh = 150.0, 50.0
     V = kmh / 3.6
     h_eq = 2 * B0 * V ** 2 / (G * R)
@@ -237,11 +241,13 @@ def test_tight_curve_flange_contact_and_nadal():
         assert y[0] < -clearance and y[2] < -clearance  # leading wheelsets on the flange
         Q = res["wheel_lateral_force"][-1, 0, 0, 1]  # leading wheelset, right (outer) wheel
         P = res["wheel_load"][-1, 0, 0, 1]
-        qp.append(abs(Q) / P)
-        assert res["qp_wheel"][-1, 0, 0] == pytest.approx(qp[-1], rel=1e-12)
+        qp.append((abs(Q), P, abs(Q) / P))
+        assert res["qp_wheel"][-1, 0, 0] == pytest.approx(qp[-1][2], rel=1e-12)
     mu, d = CreepContact().friction, math.radians(70.0)
     nadal = (math.tan(d) - mu) / (1 + mu * math.tan(d))
-    assert qp[0] < qp[1] < qp[2] < nadal
+    Y, Qw, ratio = (np.array(c) for c in zip(*qp, strict=True))
+    assert np.all(np.diff(Y) > 0.0) and np.all(np.diff(Qw) > 0.0)
+    assert np.all(ratio < nadal)
 
 
 # -- the dense twin on a curve with a transition -------------------------------------------

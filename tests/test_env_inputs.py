@@ -181,6 +181,7 @@ BAD_SCENARIO_VALUES = {
     "lim_tol": 0.0, "plate_follows_track": 1, "tilt_gravity": 0,
     "contact": "soft", "hertz": "stiff", "creep": "dry",
     "bridge": "no_such_bridge.yaml", "vehicle": "paper",
+    "curve_radius": 10.0, "cant": 300.0, "transition": -1.0, "alignment": "no_such.csv",
 }
 
 

@@ -93,8 +93,8 @@ def test_paper_command_writes_its_files(tmp_path, capsys):
 
 
 def test_a_passage_that_stops_before_the_bridge_is_reported_not_a_crash():
-    # fra5, seed 1: a motor strikes its plate within 1.4 s, before the train reaches the bridge
-    row = env_passage(50.0, "AW2", "fra5", 1)
+    # fra5, seed 1, under a flat plate: a motor strikes it before the train reaches the bridge
+    row = env_passage(50.0, "AW2", "fra5", 1, plate_follows_track=False)
     assert row["stopped"] == "motor struck the reaction plate"
     assert np.isnan(row["carbody_vertical_acceleration_cms2"]) and np.isnan(row["offload_factor"])
     assert row["deck_vertical_displacement_mm"] == 0.0  # the bridge was never loaded

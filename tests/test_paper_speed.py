@@ -23,8 +23,9 @@ def _same_bits(a: np.ndarray, b: np.ndarray) -> bool:
 
 @pytest.mark.parametrize("passage, track, stopped", [
     ((90.0, "AW0", "china_ballastless", 3), TRACK, None),
-    # the default track and contact: a motor strikes its plate within 1.4 s, mid-step
-    ((50.0, "AW2", "fra5", 1), {}, "motor struck the reaction plate")])
+    # the default contact under a flat plate: a motor strikes it early, mid-step
+    ((50.0, "AW2", "fra5", 1), {"plate_follows_track": False},
+     "motor struck the reaction plate")])
 def test_long_control_steps_give_the_rows_of_the_default_control_step(passage, track,
                                                                        stopped):
     assert PASSIVE_CTRL_DT / PAPER_CASE.dt >= 100

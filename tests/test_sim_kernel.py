@@ -135,11 +135,13 @@ def test_batch_members_are_independent():
 
 
 def test_physical_failure_stops_with_a_clear_error_and_keeps_the_history():
-    """A rough track (FRA class 4) at 90 km/h closes a motor gap to the clearance: the
-    run stops with the status named and the steps so far kept (never garbage)."""
+    """A rough track (FRA class 4) at 90 km/h under a flat reaction plate (one that does
+    not follow the track) closes a motor gap to the clearance: the run stops with the
+    status named and the steps so far kept (never garbage)."""
     from limenv.sim import SimulationError
 
-    sim = Simulator(Scenario(speed_kmh=90.0, irregularity="fra4", n_cars=1, load="AW0"))
+    sim = Simulator(Scenario(speed_kmh=90.0, irregularity="fra4", n_cars=1, load="AW0",
+                             plate_follows_track=False))
     with pytest.raises(SimulationError, match="struck the reaction plate") as info:
         sim.run(seed=3)
     res = info.value.results

@@ -101,11 +101,12 @@ def test_rigid_bogie_with_kalkers_coefficients(contact):
 def test_lateral_car_is_the_lateral_block_of_the_project_car(load):
     """Without the longitudinal springs (which only act on the new wheelset yaw and the
     bogies' yaw against them) the body and bogie block equals build_car's lateral block
-    (y, roll, yaw of each body) with the linearised LIM attraction."""
+    (y, roll, yaw of each body) with the linearised LIM attraction, gravity on the tilted
+    bodies left out as in the lateral model (``limenv.vehicle.lateral``)."""
     cfg = VehicleConfig(primary_longitudinal_stiffness=0.0,
                         secondary_longitudinal_stiffness=0.0)
     lat = lateral_car(cfg, load)
-    ref = build_car(cfg, load, include_lim_stiffness=True)
+    ref = build_car(cfg, load, include_lim_stiffness=True, tilt_gravity=False)
     idx = [5 * b + j for b in range(3) for j in range(3)]
     for name in ("M", "C", "K"):
         np.testing.assert_allclose(getattr(lat, name)[:9, :9],

@@ -88,7 +88,18 @@ def test_sway_and_yaw_are_the_creep_cars_motions_without_static_stiffness():
     scale = np.abs(car.K).max()
     # a rigid sway (every body's y = 1) and yaw (y = x psi, yaw = psi) strain no spring
     assert np.abs(car.K @ modes).max() < 1e-12 * scale
-    assert np.abs(car.K_uw.T @ modes).max() < 1e-12 * scale
+    # ... and load the track only through the LIM attraction F0 moved sideways over its
+    # plate: a roll moment F0 y_bogie on each plate (gravity on tilted bodies), else nothing
+    on_track = car.K_uw.T @ modes
+    rolls = [car.iface_names.index(f"plate {m} roll") for m in range(2)]
+    others = [k for k in range(car.n_iface) if k not in rolls]
+    assert np.abs(on_track[others]).max() < 1e-12 * scale
+    F0 = car.static_lim_force
+    np.testing.assert_allclose(np.abs(on_track[rolls]),
+                               np.column_stack([F0, F0 * np.abs(cfg.bogie_offsets())]),
+                               rtol=1e-12)
+    flat = build_creep_car(tilt_gravity=False)
+    assert np.abs(flat.K_uw.T @ modes).max() < 1e-12 * scale
     # ... and are the only such motions: K is of full rank on their complement
     eig = np.linalg.eigvalsh(car.K)
     assert np.sum(eig < 1e-9 * scale) == 2

@@ -72,6 +72,7 @@ class Layout:
     irr_x0: float  # x of the first irregularity sample [m]
     irr_dx: float  # irregularity grid [m]
     irr: np.ndarray  # (n_grid, 3) lateral, roll, vertical irregularity values [m, rad, m]
+    plate: np.ndarray | None = None  # (n_grid, 5) plate table (PassageConstants.plate)
 
     @property
     def length(self) -> float:
@@ -113,6 +114,7 @@ def layout_of(scenario, passage) -> Layout:
         plate_follows_track=bool(scenario.plate_follows_track),
         irr_x0=float(passage.irregularity_x0), irr_dx=float(passage.irregularity_dx),
         irr=np.asarray(passage.irregularity),
+        plate=None if passage.plate is None else np.asarray(passage.plate),
     )
 
 
@@ -160,6 +162,17 @@ def irregularity(lay: Layout, x: np.ndarray) -> np.ndarray:
     return (1.0 - f) * lay.irr[i] + f * lay.irr[i + 1]
 
 
+def plate_under(lay: Layout, x: np.ndarray) -> np.ndarray:
+    """The reaction plate's mean roll and height (its least-squares plane,
+    ``limenv.sim.assembly.plate_table``) under a motor centred at ``x``, shape
+    x.shape + (2,): roll [rad], vertical [m]."""
+    pos = (np.asarray(x, dtype=float) - lay.irr_x0) / lay.irr_dx
+    i = np.clip(np.floor(pos).astype(np.int64), 0, lay.plate.shape[0] - 2)
+    f = np.clip(pos - i, 0.0, 1.0)[..., None]
+    cols = lay.plate[:, [2, 0]]  # thetabar, zbar
+    return (1.0 - f) * cols[i] + f * cols[i + 1]
+
+
 def track_at(lay: Layout, x: np.ndarray, deck_disp: np.ndarray, irregular: bool = True
              ) -> np.ndarray:
     """Track (lateral, roll, vertical) displacement at positions ``x`` (n_frames, k):
@@ -192,7 +205,12 @@ def train_poses(lay: Layout, x_front: np.ndarray, gap: np.ndarray, stroke: np.nd
     axle_track = track_at(lay, axle_x.reshape(n_frames, -1), deck_disp).reshape(
         n_frames, nc, 4, 3)
     plate = track_at(lay, bogie_x.reshape(n_frames, -1), deck_disp,
-                     irregular=lay.plate_follows_track).reshape(n_frames, nc, 2, 3)
+                     irregular=lay.plate_follows_track and lay.plate is None).reshape(
+        n_frames, nc, 2, 3)
+    if lay.plate_follows_track and lay.plate is not None:
+        # the plate under a motor as the force law sees it: its least-squares plane there
+        plate[..., 1:] += plate_under(lay, bogie_x.reshape(n_frames, -1)).reshape(
+            n_frames, nc, 2, 2)
     d = 0.5 * (lay.axle_x[0] - lay.axle_x[1])  # half wheelbase
 
     bogie = np.zeros((n_frames, nc, 2, 5))

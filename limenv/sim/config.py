@@ -260,8 +260,8 @@ class Scenario:
         "-", f"LIM fixed-point tolerance relative to the design force, in (0, {MAX_LIM_TOL:g}]",
         shared=True), LIM_TOL)
     plate_follows_track: bool = _field(FieldSpec(
-        _flag, "flag", "", "the reaction plate shares the rails' profile (see README)",
-        shared=True), True)
+        _flag, "flag", "", "the reaction plate follows the track's geometry: its long waves, "
+        "not the railhead's short waves (see README)", shared=True), True)
     tilt_gravity: bool = _field(FieldSpec(
         _flag, "flag", "", "gravity on the tilted bodies: the gravitational stiffness of the "
         "preloaded suspension and LIM attraction, and the wheel forces in the track plane "

@@ -39,6 +39,9 @@ class PassageConstants:
     irregularity_x0: float  # x of the first irregularity sample [m]
     irregularity_dx: float  # irregularity grid [m]
     irregularity: np.ndarray  # (n_grid, 3) lateral, roll, vertical irregularity [m, rad, m]
+    # (n_grid, 5) the reaction plate's table on the same grid (limenv.sim.assembly.plate_table:
+    # its least-squares height, slope and mean roll under a motor centred there, its profile)
+    plate: np.ndarray | None = None
 
 
 # A record on the bridge shorter than one period of the Sperling band's lower edge

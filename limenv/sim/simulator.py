@@ -223,7 +223,8 @@ class BatchSimulator:
                                  else 0.5 * float(self.scenarios[b].bridge.section.height)),
             irregularity_x0=float(self.passages.irr_x0[b]),
             irregularity_dx=float(self.shared.irr_dx),
-            irregularity=np.array(self.passages.irr[b, :, :, 0]))
+            irregularity=np.array(self.passages.irr[b, :, :, 0]),
+            plate=np.array(self.passages.plate[b]))
 
     def results(self, rows: np.ndarray, b: int = 0, status: int | None = None) -> Results:
         """``Results`` of passage ``b`` from its output rows (its current status unless

@@ -81,11 +81,12 @@ def _dot4(X, i0, i1, i2, y, start, stop):
     return (s0 + s1) + (s2 + s3)
 
 
-@njit(cache=True)
-def _lu_inplace(A, n):
-    """LU factorisation without pivoting (the matrix is strongly diagonally dominant:
-    a0 = 4/dt^2 on the diagonal against moving-mass terms of order m_w phi^2)."""
-    for k in range(n):
+@njit(cache=True, inline="always")
+def _lu_inplace_from(A, j0, n):
+    """LU factorisation in place, without pivoting, of the block ``A[j0:n, j0:n]`` (the
+    matrix is strongly diagonally dominant: a0 = 4/dt^2 on the diagonal against moving-mass
+    terms of order m_w phi^2)."""
+    for k in range(j0, n):
         piv = A[k, k]
         for i in range(k + 1, n):
             A[i, k] /= piv

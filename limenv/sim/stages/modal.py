@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from limenv.sim.stages._linalg import _dot2, _lu_solve, _u
+from limenv.sim.stages._linalg import _dot2, _lu_inplace_from, _lu_solve, _u
 
 
 @njit(cache=True, inline="always")
@@ -129,20 +129,6 @@ def modal_solve(A, diag_a, coupled, q1):
             q1[j] /= diag_a[j]
 
 
-
-
-@njit(cache=True, inline="always")
-def _lu_inplace_from(A, j0, n):
-    """``_lu_inplace`` of the block ``A[j0:n, j0:n]`` (the same arithmetic for j0 = 0)."""
-    for k in range(j0, n):
-        piv = A[k, k]
-        for i in range(k + 1, n):
-            A[i, k] /= piv
-        for i in range(k + 1, n):
-            lik = A[i, k]
-            if lik != 0.0:
-                for j in range(_u(k + 1), _u(n)):
-                    A[i, j] -= lik * A[k, j]
 
 
 @njit(cache=True, inline="always")

@@ -192,9 +192,12 @@ def track_plane_wheel_outputs(xf, car_off, iface_off, ws_iface, iface_irr, w1, i
     ``Q cos theta - P sin theta``, to first order ``Q - theta P`` (P the load, normal to the
     rail plane to the same order). Per wheelset the lateral force becomes ``H - theta
     (P_L + P_R)`` with its flange-side Q/P and Q/P with H in proportion to the loads, and
-    each wheel's lateral force ``Q_i - theta P_i`` with the per-wheel Q/P. A car at rest on
-    a static cross-level then reports the weight component -W theta, which fixed axes show
-    as zero."""
+    each wheel's lateral force ``Q_i - theta P_i`` with the per-wheel Q/P where the wheels
+    have forces of their own (guided wheelsets, ``contact="creep"``); elsewhere the wheel
+    series keep their meaning, all of the wheelset's force on its flange-side wheel. A car
+    at rest on a static cross-level then reports the weight component -W theta, which fixed
+    axes show as zero."""
+    own = lay.wheelset_yaw > lay.wheelset_y  # guided wheelsets: each wheel its own force
     n_cars = car_off.shape[0]
     nws = ws_iface.shape[0]
     n_irr = irr.shape[0]
@@ -217,8 +220,12 @@ def track_plane_wheel_outputs(xf, car_off, iface_off, ws_iface, iface_irr, w1, i
             pf = PL if fy >= 0.0 else PR
             row[lay.qp_flange + j] = abs(fy) / pf if pf > 0.0 else np.inf
             row[lay.qp_prop + j] = abs(fy) / (PL + PR) if PL + PR > 0.0 else np.inf
-            QL = row[lay.wheel_lateral_force + 2 * j] - theta * PL
-            QR = row[lay.wheel_lateral_force + 2 * j + 1] - theta * PR
+            if own:
+                QL = row[lay.wheel_lateral_force + 2 * j] - theta * PL
+                QR = row[lay.wheel_lateral_force + 2 * j + 1] - theta * PR
+            else:
+                QL = fy if fy >= 0.0 else 0.0
+                QR = fy if fy < 0.0 else 0.0
             row[lay.wheel_lateral_force + 2 * j] = QL
             row[lay.wheel_lateral_force + 2 * j + 1] = QR
             row[lay.qp_wheel + j] = max(_wheel_qp(QL, PL), _wheel_qp(QR, PR))
