@@ -203,3 +203,14 @@ def test_a_window_too_short_stops_the_passage():
     assert view.status == kernel.STATUS_WINDOW
     assert 0 < view.rows.shape[0] < 20000
     assert view.rows[-1, batch.layout.x_front] < 2 * 29.9 <= view.rows[-1, batch.layout.x_front] + 0.03
+
+
+def test_the_environment_refuses_the_per_span_basis():
+    """The env observes the frame's modal state; a viaduct of per-span groups is refused by
+    name (with the basis), not run with a deck it cannot observe."""
+    import gymnasium as gym
+
+    import limenv  # noqa: F401
+
+    with pytest.raises(ValueError, match=r"^bridge: .*modal_basis='span'"):
+        gym.make("LimBridge-v0", bridge=viaduct(10))

@@ -201,6 +201,12 @@ class EnvConfig:
             passage["speed_kmh"] = check_speed_range("speed_kmh", own["speed_kmh"])[0]
         if "load" in own:
             passage["load"] = check_load_cases("load", own["load"])[0]
+        bridge = passage.get("bridge", base.bridge)
+        if getattr(bridge, "modal_basis", "frame") != "frame":
+            raise ValueError("bridge: the environment couples the bridge frame's own modes "
+                             "(modal_basis='frame'); the per-span modal groups of long "
+                             f"viaducts (modal_basis={bridge.modal_basis!r}) run in "
+                             "limenv.sim.Simulator")
         return cls(scenario=replace(base, **passage), **own)
 
     def keyword_arguments(self) -> dict:
