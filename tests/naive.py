@@ -76,7 +76,8 @@ def naive_plate_clearance(m, b, xf, u1, w1, gq, rslope):
 
 def naive_track_plane(m, b, xf, w1, out):
     """The wheel outputs of ``out`` with the lateral forces in the plane of the rails
-    (``Scenario.tilt_gravity``): Q - theta P, theta the deck's roll plus the cross-level."""
+    (``Scenario.tilt_gravity``): Q - theta P, theta the deck's roll plus the cross-level;
+    without guided wheelsets each wheelset's H stays on its flange-side wheel."""
     n_cars = m.car_off.shape[0]
     P = out["wheel_load"]
     H = out["lateral_force"].copy()
@@ -89,6 +90,9 @@ def naive_track_plane(m, b, xf, w1, out):
                                          xf + m.car_off[c] + m.iface_off[k], 1, 1.0)[0]
             H[c, w] -= theta * P[c, w].sum()
             Q[c, w] -= theta * P[c, w]
+    if np.size(out.get("wheelset_y", ())) == 0:  # no wheel forces of their own: H on the
+        # flange-side wheel
+        Q = np.stack([np.where(H >= 0.0, H, 0.0), np.where(H < 0.0, H, 0.0)], axis=-1)
     flange = np.where(H >= 0.0, P[..., 0], P[..., 1])
     with np.errstate(divide="ignore", invalid="ignore"):
         out["qp_flange"] = np.where(flange > 0.0, np.abs(H) / flange, np.inf)

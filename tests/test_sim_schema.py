@@ -64,7 +64,8 @@ def test_results_travel_without_the_models_and_use_each_passage_own_static_loads
         assert res.extra_indices()["prudhomme_limit_kN"] == pytest.approx(
             1e-3 * float(prudhomme_limit(axle)), rel=1e-15)
         blob = pickle.dumps((res.schema, res.passage))
-        assert len(blob) < batch.n_grid * 3 * 8 + 20_000  # the irregularity table, no model
+        # the irregularity table (3 columns) and the plate's (5), no model
+        assert len(blob) < batch.n_grid * (3 + 5) * 8 + 20_000
         schema, passage = pickle.loads(blob)
         assert schema == res.schema
         np.testing.assert_array_equal(passage.irregularity, res.passage.irregularity)
