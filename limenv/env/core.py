@@ -359,17 +359,12 @@ class LimBridgeEnv(Env):
                 default 0.01.
             lim_tol: LIM force fixed-point tolerance, relative to the design force, in
                 (0, 1e-3], default 1e-7.
-            plate_follows_track: the reaction plate follows the track's geometry (its
-                long waves, not the railhead's short waves), default True (see README).
-            tilt_gravity: gravity on the tilted bodies (the geometric stiffness of the
-                suspension's preloads and of the LIM attraction), default True.
-            curve_radius: radius of one curve over the bridge [m], positive left-hand,
-                ``|R| >= 50`` (inf, the default: straight track).
-            cant: cant of that curve on its outer rail [mm], 0-200, default 0.
-            transition: clothoid transitions of that curve before and after the bridge
-                [m], at most ``run_in``, default 0.
-            alignment: path of an alignment CSV (station [m], curvature [1/m], cant [m]),
-                in place of ``curve_radius``, default None.
+            plate_follows_track: the plate follows the track's long waves, default True.
+            tilt_gravity: gravity on the tilted bodies, default True.
+            curve_radius: one curve's radius [m], left-hand > 0, ``|R| >= 50``, default inf.
+            cant: its cant [mm], 0-200, default 0.
+            transition: its clothoids [m], at most ``run_in``, default 0.
+            alignment: an alignment CSV (station, curvature, cant), default None.
             max_vertical_force: vertical actuator force at ``|action| = 1`` [N], > 0,
                 default 10e3.
             max_lateral_force: lateral actuator force at ``|action| = 1`` [N], > 0,

@@ -375,8 +375,7 @@ def advance_passage(m, p, st, ws, contact, b, currents, act_cmd, n_sub, out, lay
     nws = W.kappa.shape[1]
     n_obs = m.obs_rows.shape[0]
 
-    # a viaduct's window (limenv.bridge.viaduct): the first modes of the track components
-    # and coordinate groups follow the train, positions on the deck from the window's start
+    # a viaduct's window (limenv.bridge.viaduct): first modes and deck positions follow it
     windowed = m.win_slots > 0
     win_lo = S.win_lo
     cstart = S.win_cs if windowed else m.comp_start
@@ -389,10 +388,7 @@ def advance_passage(m, p, st, ws, contact, b, currents, act_cmd, n_sub, out, lay
         if windowed:
             if not window_fits(xf, m.win_front, m.win_span_len, m.win_n_spans, win_lo,
                                m.win_slots):
-                # the train reached a span beyond the window: the entry points give the
-                # passage STATUS_WINDOW (``_window_status``; a status written here before
-                # returning is lost in numba 0.68)
-                return step
+                return step  # beyond the window: the entry points set STATUS_WINDOW
             x_win = window_range(xf, m.win_front, m.win_span_len, m.win_n_spans, m.win_slots,
                                  m.win_nv, win_lo, m.win_gvert, m.diag_a.shape[0], cstart, gh0)
 
