@@ -4,9 +4,11 @@
     python -m agents.grid --benchmark --scheduler tcp://HOST:8786   # on a Dask cluster
     python -m agents.grid                                   # every algorithm x task, 3 seeds
     python -m agents.grid --algos ppo sac --seeds 0 1 2 --total-timesteps 20000
+    python -m agents.grid --task service --algos ppo ppo_residual --controls suspension
 
 Every (algorithm, control mode, seed) is one task of ``agents.train`` with the run folder
-``<out>/<algo>_<control>_s<seed>`` (the name ``agents.evaluate`` groups by training seed;
+``<out>/<algo>_<control>_s<seed>`` (``<out>/<algo>_<control>_<task>_s<seed>`` with
+``--task``, a task of ``limenv.env.tasks`` as ``agents.train --task`` takes it) (the name ``agents.evaluate`` groups by training seed;
 ``--out`` defaults to ``agents/benchmark``, whose ``.gitignore`` keeps the checkpoints out
 of the repository).
 Tasks run through the backends of ``limenv sweep`` (``limenv.sweep.backends``: a local
@@ -69,10 +71,12 @@ class TrainTask:
     eval_freq: int = 50_000
     n_eval_episodes: int = 8
     env_kwargs: dict = field(default_factory=dict)
+    task: str | None = None  # a task of limenv.env.tasks (agents.train --task)
 
     @property
     def key(self) -> str:
-        return f"{self.algorithm}_{self.control}_s{self.seed}"
+        task = f"_{self.task}" if self.task else ""
+        return f"{self.algorithm}_{self.control}{task}_s{self.seed}"
 
     @property
     def run_dir(self) -> Path:
@@ -126,7 +130,7 @@ def run_train_task(task: TrainTask) -> dict[str, Any]:
                     frame_stack=n_stack, residual=residual, eval_freq=task.eval_freq,
                     n_eval_episodes=task.n_eval_episodes, log_dir=str(task.out),
                     run_name=task.key, resume=str(run) if resume else None,
-                    progress_bar=False)
+                    progress_bar=False, task=task.task)
         train(args, command=f"agents.grid {task.key}" + (" (resumed)" if resume else ""))
         row.update(read_summary(run) or {})
         row["resumed"] = resume
@@ -190,7 +194,7 @@ def write_index(tasks: list[TrainTask]) -> Path | None:
     out = Path(tasks[0].out)
     out.mkdir(parents=True, exist_ok=True)
     index = {t.key: {"algorithm": t.algorithm, "control": t.control, "seed": t.seed,
-                     "done": is_done(t), "summary": read_summary(t.run_dir)} for t in tasks}
+                     "task": t.task, "done": is_done(t), "summary": read_summary(t.run_dir)} for t in tasks}
     path = out / "grid.json"
     path.write_text(json.dumps(index, indent=1) + "\n")
     return path
@@ -209,6 +213,9 @@ def main(argv=None) -> int:
     p.add_argument("--n-eval-episodes", type=int, default=8)
     p.add_argument("--env-kwargs", type=json.loads, default={},
                    help="JSON keyword arguments of LimBridge-v0 (update the YAML scenario)")
+    p.add_argument("--task", default=None,
+                   help="a task of limenv.env.tasks for every run (nominal, service; "
+                        "agents.train --task): its scenario replaces each YAML entry's")
     p.add_argument("--out", type=Path, default=DEFAULT_OUT)
     p.add_argument("--scheduler", default="process",
                    help="process (default), serial, dask or a Dask address tcp://HOST:PORT")
@@ -218,6 +225,13 @@ def main(argv=None) -> int:
                         "PPO, 3 of the others, the residual on suspension resumed to 3M); "
                         "replaces --algos, --controls, --seeds and --total-timesteps")
     args = p.parse_args(argv)
+    if args.task is not None:
+        from limenv.env.tasks import get_task
+
+        try:
+            get_task(args.task)
+        except (TypeError, ValueError) as exc:
+            p.error(f"--task: {exc}")
     if args.benchmark:
         given = [f"--{name.replace('_', '-')}" for name in
                  ("algos", "controls", "seeds", "total_timesteps")
@@ -227,7 +241,7 @@ def main(argv=None) -> int:
         rows = []
         stages = benchmark_stages(args.out, eval_freq=args.eval_freq,
                                   n_eval_episodes=args.n_eval_episodes,
-                                  env_kwargs=args.env_kwargs)
+                                  env_kwargs=args.env_kwargs, task=args.task)
         for tasks in stages:
             rows += run_grid(tasks, args.scheduler, args.workers)
         final = {t.key: t for tasks in stages for t in tasks}  # each run at its last stage
@@ -236,7 +250,8 @@ def main(argv=None) -> int:
         tasks = grid_tasks(args.algos or list(ALGORITHMS), args.controls or list(TASKS),
                            args.seeds or list(DEFAULT_SEEDS), args.out,
                            total_timesteps=args.total_timesteps, eval_freq=args.eval_freq,
-                           n_eval_episodes=args.n_eval_episodes, env_kwargs=args.env_kwargs)
+                           n_eval_episodes=args.n_eval_episodes, env_kwargs=args.env_kwargs,
+                           task=args.task)
         rows = run_grid(tasks, args.scheduler, args.workers)
     failed = [r for r in rows if r["status"] != "ok"]
     print(f"{len(rows)} run(s) this call, {len(failed)} failed; index: {args.out / 'grid.json'}")

@@ -113,3 +113,30 @@ def test_benchmark_runs_its_stages_and_refuses_the_options_it_sets(tmp_path, mon
     assert list(index) == ["ppo_suspension_s0"] and index["ppo_suspension_s0"]["done"]
     with pytest.raises(SystemExit):
         main(["--benchmark", "--seeds", "0", "--out", str(out)])
+
+
+def test_grid_task_runs_every_run_on_the_task_and_names_it(tmp_path, capsys):
+    """``--task service``: the run folder carries the task's name, its configuration the
+    task's scenario (sensor delay and rate limit of the service task) and its residual the
+    task's skyhook; an unknown task is one line naming the option, before any run."""
+    from agents.controllers import TASK_GAINS
+    from agents.grid import run_train_task
+    from agents.policy import read_config
+    from limenv.env import EnvConfig
+
+    (task,) = grid_tasks(["ppo_residual"], ["suspension"], [0], tmp_path,
+                         total_timesteps=1024, eval_freq=1024, n_eval_episodes=1,
+                         env_kwargs=SHORT, task="service")
+    assert task.key == "ppo_residual_suspension_service_s0"
+    row = run_train_task(task)
+    assert row["status"] == "ok", row["error"]
+    config = read_config(task.run_dir)
+    assert config["env_kwargs"]["task"] == "service"
+    cfg = EnvConfig.from_kwargs(config["env_kwargs"])
+    assert cfg.sensor_delay == 1 and cfg.force_rate_limit is not None
+    assert config["residual"]["c_vertical"] == TASK_GAINS["service"]["skyhook"]["c_vertical"]
+    write = tmp_path / "other"
+    with pytest.raises(SystemExit):
+        main(["--task", "curve", "--scheduler", "serial", "--out", str(write)])
+    assert "--task: task='curve' needs" in capsys.readouterr().err
+    assert not write.exists()
