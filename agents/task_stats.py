@@ -17,7 +17,11 @@ Every controller runs the same passages (seed, speed, load), which pairs them:
 - the actuator effort (RMS force, mean squared action) and the passages that failed or
   scored below passive (the admissibility rule of ``agents.tune``, applied alike to
   every controller);
-- all of it pooled and per speed band (``agents.stats.SPEED_BANDS``).
+- all of it pooled and per speed band (``agents.stats.SPEED_BANDS``);
+- per reward term (``term_<k>`` of the passage rows: each term summed over the episode,
+  unweighted, ``limenv.env.reward.TERMS``): its mean and the mean paired change against
+  passive with its 95 % interval (``reward_terms``), i.e. which terms a controller moves
+  on the task and by how much (a term whose interval holds 0 it does not move).
 
 A run is one training seed's run folder of a learned controller (its group,
 ``controller_group``) or the one run of a classical controller.
@@ -38,6 +42,7 @@ from agents.stats import (
 )
 
 EFFORT = ("actuator_force_rms_kN", "action_ms")
+TERM_PREFIX = "term_"  # the passage rows' reward-term columns (agents.rollout.passage)
 
 
 def _key(row: dict) -> tuple:
@@ -102,6 +107,43 @@ def _block(cols: np.ndarray, returns, scores, effort, baselines, reps) -> dict:
     return out
 
 
+def reward_term_changes(rows: list[dict], group_of, reps: int = PAIRED_REPS) -> dict:
+    """Per group and reward term (the rows' ``term_<k>`` columns): ``mean`` over its runs x
+    passages and ``change``, the mean paired difference from passive on the same passages
+    with its 95 % passage-bootstrap interval (``ci95``)."""
+    terms = [k[len(TERM_PREFIX):] for k in rows[0] if k.startswith(TERM_PREFIX)]
+    tables = {t: passage_table(rows, TERM_PREFIX + t, group_of)[1] for t in terms}
+    out: dict[str, dict] = {}
+    for t, mats in tables.items():
+        if "passive" not in mats:
+            raise ValueError("the reward-term changes need the passive passages")
+        base = mats["passive"].mean(axis=0)
+        for group, m in mats.items():
+            est = paired_intervals({"mean": batch_mean}, (m - base,), reps)["mean"]
+            out.setdefault(group, {})[t] = {"mean": float(m.mean()), "change": est["value"],
+                                            "ci95": [est["ci_low"], est["ci_high"]]}
+    return out
+
+
+def format_term_table(summary: dict) -> str:
+    """Markdown table: per controller and reward term the mean change from passive [95 %
+    interval] (the term summed over a passage, unweighted)."""
+    terms = summary["reward_terms"]
+    names = list(next(iter(terms.values())))
+    lines = ["| controller | " + " | ".join(names) + " |",
+             "|---|" + "---:|" * len(names)]
+    for group, entry in terms.items():
+        if group == "passive":
+            continue
+        cells = [f"{e['change']:+.3g} [{e['ci95'][0]:+.3g}, {e['ci95'][1]:+.3g}]"
+                 for e in (entry[n] for n in names)]
+        lines.append(f"| {group} | " + " | ".join(cells) + " |")
+    passive = terms["passive"]
+    lines.append("| passive (mean) | " + " | ".join(f"{passive[n]['mean']:.3g}" for n in names)
+                 + " |")
+    return "\n".join(lines)
+
+
 def task_summary(rows: list[dict], classical, group_of, reps: int = PAIRED_REPS) -> dict:
     """The task statistics of the passage rows of ``agents.evaluate.run_passages``
     (module docstring): ``reference``, ``controllers`` (pooled) and ``by_speed_band``.
@@ -122,6 +164,8 @@ def task_summary(rows: list[dict], classical, group_of, reps: int = PAIRED_REPS)
            "controllers": _block(np.arange(len(passages)), returns, scores, effort,
                                  baselines, reps),
            "by_speed_band": {}}
+    if any(k.startswith(TERM_PREFIX) for k in rows[0]):
+        out["reward_terms"] = reward_term_changes(rows, group_of, reps)
     for g, entry in out["controllers"].items():
         entry["failed_passages"] = int(np.asarray(failed[g], bool).any(axis=0).sum())
     bands = np.array([speed_band(p[1]) or "" for p in passages])

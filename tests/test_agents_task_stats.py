@@ -87,3 +87,32 @@ def test_refusals():
     rows = synthetic_rows()[:-1]
     with pytest.raises(ValueError, match="do not cover every passage"):
         task_summary(rows, CLASSICAL, controller_group, reps=10)
+
+
+def test_reward_term_changes_are_the_paired_differences_from_passive():
+    """Terms with known per-passage values: the skyhook lowers the car-body term by exactly
+    0.4 on every passage (interval [-0.4, -0.4]), leaves the Q/P term equal to passive's
+    (change 0, interval [0, 0]) and adds effort; the learned group's change is the mean
+    over its two runs."""
+    from agents.task_stats import format_term_table
+
+    rows = synthetic_rows()
+    for r in rows:
+        v = r["speed_kmh"] / 100.0 + 0.05 * r["seed"]
+        acc = {"passive": 2.0 + v, "skyhook": 1.6 + v, "lqg": 1.9 + v,
+               "ppo_service_s0": 1.0 + v, "ppo_service_s1": 2.2 + v}[r["controller"]]
+        r.update(term_carbody_acc=acc, term_qp=0.5 + v,
+                 term_effort=0.0 if r["controller"] == "passive" else 0.3)
+    out = task_summary(rows, CLASSICAL, controller_group, reps=300)
+    terms = out["reward_terms"]
+    assert set(terms) == {"passive", "skyhook", "lqg", "ppo_service"}
+    sky = terms["skyhook"]
+    assert sky["carbody_acc"]["change"] == pytest.approx(-0.4)
+    assert sky["carbody_acc"]["ci95"] == pytest.approx([-0.4, -0.4])
+    assert sky["qp"]["change"] == 0.0 and sky["qp"]["ci95"] == [0.0, 0.0]
+    assert sky["effort"]["change"] == pytest.approx(0.3)
+    assert terms["ppo_service"]["carbody_acc"]["change"] == pytest.approx(-0.4)  # -1, +0.2
+    mean_v = np.mean([s / 100.0 + 0.05 * k for k in (1, 2, 3, 4) for s in SPEEDS])
+    assert terms["passive"]["carbody_acc"]["mean"] == pytest.approx(2.0 + mean_v)
+    table = format_term_table(out)
+    assert "| skyhook | -0.4 [-0.4, -0.4] | +0 [+0, +0] | +0.3 [+0.3, +0.3] |" in table

@@ -172,18 +172,21 @@ def test_localisation_against_the_whole_frame():
 
 
 @pytest.mark.slow
-def test_resonance_speeds_of_a_30_span_viaduct():
+def test_resonance_speeds_of_a_viaduct():
     """Speed scans of a train of ten paper cars (tare) around Yang and Yau's resonance
-    speeds f1 d / k of k = 1, 2, 3 (209, 105, 70 km/h) over 30 spans of two car lengths
-    (the cancellation factor |cos(pi k L / d)| is 1 at each): the peaks of the largest
-    midspan acceleration of span 28 within 2 %. Ten cars: the free vibrations the cars
-    leave build up over the passage and outweigh the forced response of one car, which
-    with the paper's four cars bends the k = 1 peak 4 % low."""
+    speeds f1 d / k of k = 1, 2, 3 (209, 105, 70 km/h) over spans of two car lengths (the
+    cancellation factor |cos(pi k L / d)| is 1 at each): the peaks of the largest midspan
+    acceleration of span 7 of 8 within 2 %. Ten cars: the free vibrations the cars leave
+    build up over the passage and outweigh the forced response of one car, which with the
+    paper's four cars bends the k = 1 peak 4 % low. The spans' modal groups are
+    independent, so a span sees only the train that crosses it: span 28 of a 30-span
+    viaduct gives the same peaks to 0.05 % of the speed (-1.5, -0.6, -0.9 %) at four times
+    the cost."""
     from limenv.bridge.resonance import peak_speed, resonance_scan, resonance_speeds
 
     d = Scenario().vehicle.length
-    cfg = BridgeConfig(n_spans=30, span_length=2 * d, modal_basis="span", n_modes=3,
-                       monitor_spans=(28,))
+    cfg = BridgeConfig(n_spans=8, span_length=2 * d, modal_basis="span", n_modes=3,
+                       monitor_spans=(7,))
     for v in resonance_speeds(cfg.target_vertical_hz, d):
         speeds = 3.6 * v * (1.0 + np.linspace(-0.06, 0.06, 7))
         acc = resonance_scan(cfg, speeds, n_cars=10)
