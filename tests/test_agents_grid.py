@@ -137,6 +137,6 @@ def test_grid_task_runs_every_run_on_the_task_and_names_it(tmp_path, capsys):
     assert config["residual"]["c_vertical"] == TASK_GAINS["service"]["skyhook"]["c_vertical"]
     write = tmp_path / "other"
     with pytest.raises(SystemExit):
-        main(["--task", "curve", "--scheduler", "serial", "--out", str(write)])
-    assert "--task: task='curve' needs" in capsys.readouterr().err
+        main(["--task", "hard", "--scheduler", "serial", "--out", str(write)])
+    assert "--task: task must be one of" in capsys.readouterr().err
     assert not write.exists()

@@ -47,9 +47,9 @@ def test_service_run_trains_resumes_and_keeps_its_task(tmp_path):
 
 
 def test_unknown_task_is_one_line_naming_the_option(tmp_path, capsys):
-    assert _exit(["--task", "curve", "--log-dir", str(tmp_path)]) == 2
+    assert _exit(["--task", "hard", "--log-dir", str(tmp_path)]) == 2
     err = capsys.readouterr().err
-    assert "--task: task='curve' needs the curved viaduct" in err
+    assert "--task: task must be one of 'nominal', 'service', 'curve', got 'hard'" in err
     assert not any(tmp_path.iterdir())
 
 

@@ -60,11 +60,36 @@ def test_given_keywords_override_the_task_and_every_env_takes_it():
     vec.close()
 
 
-def test_unknown_and_pending_tasks_are_refused_by_name():
-    with pytest.raises(ValueError, match="task must be one of 'nominal', 'service'"):
+def test_unknown_and_pending_tasks_are_refused_by_name(monkeypatch):
+    with pytest.raises(ValueError, match="task must be one of 'nominal', 'service', 'curve'"):
         gym.make(ID, task="hard")
-    assert "curve" in PENDING and "curve" not in TASKS
-    with pytest.raises(ValueError, match="task='curve' needs the curved viaduct"):
-        gym.make(ID, task="curve")
+    monkeypatch.setitem(PENDING, "tunnel", "the tunnel's aerodynamics")
+    with pytest.raises(ValueError, match="task='tunnel' needs the tunnel's aerodynamics"):
+        gym.make(ID, task="tunnel")
     with pytest.raises(ValueError, match="accepted: .*task"):
         gym.make(ID, tsak="service")
+
+
+def test_curve_is_service_on_the_curved_paper_case_within_the_cant_deficiency_limit():
+    """The curve task: the service task's sensing, actuators and spread on the curve of
+    PAPER_CASE_CURVED; its speeds keep the cant deficiency h_eq - h (h_eq = 2 b0 V^2 /
+    (g R)) within the metros' 110 mm and the cant excess within 80 mm; 64 held-out
+    passages."""
+    from limenv.sim.presets import PAPER_CASE_CURVED
+
+    cfg = gym.make(ID, task="curve").unwrapped.config
+    service = gym.make(ID, task="service").unwrapped.config
+    sc = cfg.scenario
+    assert (sc.curve_radius, sc.cant, sc.transition) == (
+        PAPER_CASE_CURVED.curve_radius, PAPER_CASE_CURVED.cant, PAPER_CASE_CURVED.transition)
+    for name in ("sensor_delay", "force_rate_limit", "payload_range", "stiffness_tolerance",
+                 *DATASHEET_NOISE):
+        assert getattr(cfg, name) == getattr(service, name)
+    b0, g = sc.creep.half_spacing, sc.vehicle.gravity
+    h_eq = [2 * b0 * (v / 3.6) ** 2 / (g * sc.curve_radius) for v in cfg.speed_range]
+    deficiency = 1e3 * np.array(h_eq) - sc.cant
+    assert deficiency[0] > -80.0 and deficiency[1] < 110.0
+    task = get_task("curve")
+    assert task.n_eval_passages >= 60 and not set(task.eval_seeds) & set(task.tune_seeds)
+    assert min(task.eval_speeds) >= cfg.speed_range[0]
+    assert max(task.eval_speeds) <= cfg.speed_range[1]

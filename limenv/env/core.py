@@ -256,8 +256,10 @@ class LimBridgeEnv(Env):
     observation one control step old, rate limits (zero to the limit in 20 ms: 500 kN/s,
     10 1/s, only on the actuators of the control mode), payload from tare to crush and
     suspension stiffness and damping within +-15 % drawn per episode (``load="AW2"``,
-    from which the payload is drawn), speeds 40-100 km/h. ``"curve"`` (the service task
-    on a curved viaduct) is refused until the model has curves. Each task also holds the
+    from which the payload is drawn), speeds 40-100 km/h. ``"curve"``: the service task on
+    the paper's spans laid on the 300 m curve of ``PAPER_CASE_CURVED`` (118.4 mm cant, 40 m
+    transitions) at 40-75 km/h, up to 102 mm cant deficiency: the wheelsets on the flange,
+    Q/P live. Each task also holds the
     benchmark's tuning and held-out passages (``limenv.env.tasks.Task``).
 
     ## Arguments

@@ -19,6 +19,11 @@ is the service task at 70 km/h).
   1/s on the current factor's 0.2; each only where the control mode has that actuator),
   the vehicle drawn per episode (car-body payload anywhere from tare AW0 to crush AW2,
   suspension stiffness and damping within +-15 %), speeds 40-100 km/h.
+- ``"curve"``: the service task on the paper's three spans laid on the 300 m curve of
+  ``limenv.sim.presets.PAPER_CASE_CURVED`` (40 m clothoids either side, 118.4 mm cant, the
+  equilibrium of 55 km/h), speeds 40-75 km/h: from 56 mm cant excess at 40 km/h to 102 mm
+  deficiency at 75 km/h (within the metros' 110 mm), so the wheelsets run on the flange
+  and Q/P reaches half its limit: the safety terms of the reward are live.
 
 Adding a task is one entry of ``TASKS``. ``PENDING`` names the tasks that need a part of
 the model this version does not have yet; asking for one is a ``ValueError`` that says
@@ -30,6 +35,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from limenv.env.sensing import DATASHEET_NOISE
+from limenv.sim.presets import CURVED_CANT_MM, CURVED_RADIUS, PAPER_CASE_CURVED
 
 RATE_RISE_TIME = 0.02  # [s] zero to the limit of a rate-limited command (service task)
 DEFAULT_MAX_VERTICAL_FORCE = 10.0e3  # EnvConfig's default [N]
@@ -80,6 +86,13 @@ NOMINAL_KEYWORDS = {"n_cars": 1, "n_modes": 8, "speed_kmh": (50.0, 90.0),
 ROBUSTNESS = {**DATASHEET_NOISE, "load": "AW2", "payload_range": (0.0, 1.0),
               "stiffness_tolerance": 0.15, "damping_tolerance": 0.15}
 
+SERVICE_KEYWORDS = {**NOMINAL_KEYWORDS, "speed_kmh": (40.0, 100.0), **ROBUSTNESS,
+                    "sensor_delay": 1}
+CURVE_KEYWORDS = {**SERVICE_KEYWORDS, "speed_kmh": (40.0, 75.0), "curve_radius": CURVED_RADIUS,
+                  "cant": CURVED_CANT_MM, "transition": PAPER_CASE_CURVED.transition}
+SERVICE_RATES = {"force_rate_limit": DEFAULT_MAX_VERTICAL_FORCE / RATE_RISE_TIME,
+                 "current_rate_limit": DEFAULT_CURRENT_DELTA / RATE_RISE_TIME}
+
 TASKS = {
     "nominal": Task(
         "nominal", "the training scenario: 1 car, 8 modes, 50-90 km/h, AW0/AW2, perfect "
@@ -87,17 +100,21 @@ TASKS = {
     "service": Task(
         "service", "nominal closer to service: data-sheet sensor noise, 1 step of sensor "
         "delay, actuator rate limits, payload and +-15 % suspension drawn, 40-100 km/h",
-        {**NOMINAL_KEYWORDS, "speed_kmh": (40.0, 100.0), **ROBUSTNESS, "sensor_delay": 1},
-        force_rate_limit=DEFAULT_MAX_VERTICAL_FORCE / RATE_RISE_TIME,
-        current_rate_limit=DEFAULT_CURRENT_DELTA / RATE_RISE_TIME,
+        dict(SERVICE_KEYWORDS), **SERVICE_RATES,
         eval_seeds=(20000, 20001, 20002, 20003, 20004),
         eval_speeds=tuple(float(s) for s in range(40, 101, 5)),
         eval_loads=("AW2",),  # the payload is drawn between AW0 and AW2
         tune_speeds=(40.0, 70.0, 100.0), tune_loads=("AW2",)),
+    "curve": Task(
+        "curve", "service on the paper's spans on a 300 m curve (118.4 mm cant, 40 m "
+        "transitions), 40-75 km/h: up to 102 mm cant deficiency, Q/P live",
+        dict(CURVE_KEYWORDS), **SERVICE_RATES,
+        eval_seeds=tuple(range(20000, 20008)),
+        eval_speeds=tuple(float(s) for s in range(40, 76, 5)),
+        eval_loads=("AW2",), tune_speeds=(40.0, 55.0, 70.0), tune_loads=("AW2",)),
 }
 # tasks that need a part of the model this version lacks: name -> what it needs
-PENDING = {"curve": "the curved viaduct (the service task on a curve with Q/P live), "
-                    "which this version of the model does not have yet"}
+PENDING: dict[str, str] = {}
 
 
 def get_task(name) -> Task:
