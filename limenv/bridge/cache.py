@@ -41,7 +41,8 @@ from limenv.disk_cache import ENV_DIR, cache_root, read_entry, switched_on, writ
 
 FORMAT = "1"
 ENV_SWITCH = "LIMENV_BRIDGE_CACHE"
-_SOURCES = ("__init__.py", "cache.py", "config.py", "fem.py", "model.py", "section.py")
+_SOURCES = ("__init__.py", "cache.py", "config.py", "curved.py", "fem.py", "model.py",
+            "plan.py", "section.py")
 
 logger = logging.getLogger("limenv")
 _warned: set[str] = set()

@@ -23,6 +23,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from limenv import validation as v
+from limenv.bridge.plan import check_plan_curvature, is_curved
 
 DAMPING_MODELS = ("modal", "rayleigh")
 MODAL_BASES = ("frame", "span")
@@ -116,6 +117,11 @@ class BridgeConfig:
     calibrate: bool = True  # tune girder E and pier width to the two target frequencies
     target_vertical_hz: float = 3.16  # Hz, first vertical girder frequency (paper Sec. 3.3)
     target_lateral_hz: float = 3.05  # Hz, first lateral girder frequency (paper Sec. 3.3)
+    # plan curvature of the track line over the bridge (limenv.bridge.plan): knots
+    # ((station m, curvature 1/m), ...) of a piecewise-linear curvature covering [0, n_spans
+    # span_length], positive left-hand; (): a straight girder. The girder lies on that plan
+    # curve, e to the right of the track, with the straight girder's calibrated materials
+    plan_curvature: tuple[tuple[float, float], ...] = ()
     # Long viaducts (limenv.bridge.viaduct), left out of repr (and of the cache keys made
     # from it): 'frame' the modes of the whole frame; 'span' per-span modal groups, the
     # n_modes lowest modes of one span on half piers, the same in every span, of which the
@@ -128,6 +134,8 @@ class BridgeConfig:
 
     def __post_init__(self) -> None:
         self.validate()
+        object.__setattr__(self, "plan_curvature", check_plan_curvature(
+            "plan_curvature", self.plan_curvature, self.n_spans * self.span_length))
         object.__setattr__(self, "n_modes", int(self.n_modes))  # 40.0, np.int64(40) -> 40
         if self.monitor_spans is not None:
             object.__setattr__(self, "monitor_spans", tuple(int(k) for k in self.monitor_spans))
@@ -180,6 +188,11 @@ class BridgeConfig:
         v.positive("target_vertical_hz", self.target_vertical_hz)
         v.positive("target_lateral_hz", self.target_lateral_hz)
         v.one_of("modal_basis", self.modal_basis, MODAL_BASES)
+        check_plan_curvature("plan_curvature", self.plan_curvature,
+                             self.n_spans * self.span_length)
+        if is_curved(self.plan_curvature) and self.modal_basis != "frame":
+            raise ValueError("plan_curvature (a curved girder) needs modal_basis='frame': the "
+                             "per-span modal groups assume identical straight spans")
         if not isinstance(self.window, bool):
             raise v.ArgumentTypeError(f"window must be True or False, got {self.window!r}")
         if self.monitor_spans is not None:

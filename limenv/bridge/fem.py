@@ -1,7 +1,11 @@
 """3-D frame finite elements: 12-DOF Euler-Bernoulli beams, assembly, constraints.
 
 Nodal DOFs (global axes, docs/MODEL.md conventions): (u_x, u_y, u_z, theta_x,
-theta_y, theta_z). Along an element, axial displacement and twist are linear,
+theta_y, theta_z), or, at a node given its own frame (``add_node(..., frame=R)``, the rows
+of R its axes in the global axes), the same six in that nodal frame: an element's local
+12x12 matrices then go to its nodes through R_e R_node^T per node block (R_e the
+element's axes), and fixed DOFs, ties and rigid links read the nodal axes (a curved
+girder: limenv.bridge.plan). Along an element, axial displacement and twist are linear,
 bending deflections are cubic Hermite with theta_z = dv/dx and theta_y = -dw/dx
 in the element's local axes. Stiffness and consistent mass come from 4-point
 Gauss integration of these shape functions (exact for the cubic products).
@@ -17,6 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg
 import scipy.sparse
 
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(4)
@@ -118,13 +123,23 @@ class FrameAssembler:
     elements: list
     fixed: set
     slaves: dict
+    frames: dict  # node -> 3x3 nodal frame (rows: its axes in global axes); absent: global
 
     def __init__(self) -> None:
         self.coords, self.elements, self.fixed, self.slaves = [], [], set(), {}
+        self.frames = {}
 
-    def add_node(self, xyz) -> int:
+    def add_node(self, xyz, frame=None) -> int:
+        """A node at ``xyz``; ``frame``: the 3x3 rotation whose rows are the axes its DOFs
+        are read in (None: the global axes)."""
         self.coords.append(np.asarray(xyz, dtype=float))
-        return len(self.coords) - 1
+        node = len(self.coords) - 1
+        if frame is not None:
+            R = np.asarray(frame, dtype=float)
+            if R.shape != (3, 3) or not np.allclose(R @ R.T, np.eye(3), atol=1e-12):
+                raise ValueError(f"frame must be a 3x3 rotation matrix, got {frame!r}")
+            self.frames[node] = R
+        return node
 
     def add_element(self, a: int, b: int, props: BeamProperties, ref=(0.0, 1.0, 0.0)) -> None:
         self.elements.append((a, b, props, np.asarray(ref, dtype=float)))
@@ -138,6 +153,9 @@ class FrameAssembler:
 
     def rigid_link(self, slave: int, master: int, dofs) -> None:
         """Tie the listed DOFs of ``slave`` to ``master`` through a rigid arm (small rotations)."""
+        if slave in self.frames or master in self.frames:
+            self._rigid_link_framed(slave, master, dofs)
+            return
         r = self.coords[slave] - self.coords[master]
         for d in dofs:
             if d < 3:
@@ -151,6 +169,33 @@ class FrameAssembler:
                 terms = [(master, d, 1.0)]
             self.tie(slave, d, terms)
 
+    def _rigid_link_framed(self, slave: int, master: int, dofs) -> None:
+        """``rigid_link`` between nodes with their own frames: with Q = R_s R_m^T, the
+        slave's translation d is Q[d] u_m + (R_m (r x c_d)) . theta_m (c_d the slave's
+        axis d in global axes), its rotation d is Q[d] theta_m."""
+        eye = np.eye(3)
+        Rs, Rm = self.frames.get(slave, eye), self.frames.get(master, eye)
+        Q = Rs @ Rm.T
+        r = self.coords[slave] - self.coords[master]
+        for d in dofs:
+            row = Q[d % 3]
+            terms = [(master, j + (0 if d < 3 else 3), row[j]) for j in range(3)
+                     if row[j] != 0.0]
+            if d < 3:
+                lever = Rm @ np.cross(r, Rs[d])
+                terms += [(master, 3 + j, lever[j]) for j in range(3) if lever[j] != 0.0]
+            self.tie(slave, d, terms)
+
+    def _framed_element(self, a: int, b: int, props: BeamProperties, ref: np.ndarray,
+                        d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Stiffness and mass of an element on nodes with their own frames, in those frames."""
+        Re = rotation(d, ref)
+        eye = np.eye(3)
+        Qa, Qb = Re @ self.frames.get(a, eye).T, Re @ self.frames.get(b, eye).T
+        T = scipy.linalg.block_diag(Qa, Qa, Qb, Qb)
+        k, m = element_matrices(props, float(np.linalg.norm(d)))
+        return T.T @ k @ T, T.T @ m @ T
+
     @property
     def n_full(self) -> int:
         return 6 * len(self.coords)
@@ -163,6 +208,12 @@ class FrameAssembler:
         cache = {}  # identical elements (same properties, length, direction) share matrices
         for a, b, props, ref in self.elements:
             d = self.coords[b] - self.coords[a]
+            if a in self.frames or b in self.frames:
+                k, m = self._framed_element(a, b, props, ref, d)
+                idx = np.r_[6 * a:6 * a + 6, 6 * b:6 * b + 6]
+                K[np.ix_(idx, idx)] += k
+                M[np.ix_(idx, idx)] += m
+                continue
             key = (props, *np.round(d, 12), *ref)
             if key not in cache:
                 T = np.kron(np.eye(4), rotation(d, ref))

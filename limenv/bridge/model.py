@@ -26,7 +26,9 @@ import scipy.sparse
 from limenv._blas import single_threaded_blas
 from limenv.bridge import cache as disk
 from limenv.bridge.config import BridgeConfig
+from limenv.bridge.curved import curved_frame
 from limenv.bridge.fem import BeamProperties, FrameAssembler
+from limenv.bridge.plan import is_curved
 from limenv.bridge.section import SectionProperties, box_girder_properties, pier_properties
 from limenv.validation import integer, non_negative, positive
 
@@ -213,6 +215,10 @@ class _Frame:
     groups: np.ndarray  # (n_full,) group index: 0 long., 1 lat., 2 vert., 3 torsion, 4 pier
     girder_nodes: tuple[tuple[int, ...], ...]  # node numbers of each span, in x order
     element_length: float
+    # a curved girder (limenv.bridge.curved): d s_girder / d x per element and per girder
+    # node, scaling the slope DOFs to slopes along the track station; None: straight
+    element_stretch: np.ndarray | None = None
+    node_stretch: np.ndarray | None = None
 
 
 
@@ -244,8 +250,11 @@ def _pier_beam(cfg: BridgeConfig, width: float) -> BeamProperties:
                           polar_inertia=p.density * (s.I_y + s.I_z))
 
 
-def _centre_basis(girder_nodes: list[list[int]], n_full: int, le: float) -> np.ndarray:
-    """Polynomials of (Y, theta, Z) of the girder axis per element as maps of full DOFs."""
+def _centre_basis(girder_nodes: list[list[int]], n_full: int, le: float,
+                  stretch: np.ndarray | None = None) -> np.ndarray:
+    """Polynomials of (Y, theta, Z) of the girder axis per element as maps of full DOFs;
+    ``stretch``: of a curved girder, d s_girder / d x per element (the chord's Hermite
+    functions taken to the element's station length)."""
     H = _cubic_from_hermite(le)
     rows = []
     for nodes in girder_nodes:
@@ -255,6 +264,8 @@ def _centre_basis(girder_nodes: list[list[int]], n_full: int, le: float) -> np.n
             for comp, (dv, ds, sgn) in ((0, (1, 5, 1.0)), (2, (2, 4, -1.0))):
                 idx = [6 * a + dv, 6 * a + ds, 6 * b + dv, 6 * b + ds]
                 scale = np.array([1.0, sgn, 1.0, sgn])
+                if stretch is not None:
+                    scale = scale * np.array([1.0, stretch[len(rows)], 1.0, stretch[len(rows)]])
                 for j in range(4):
                     B[comp, :, idx[j]] += H[:, j] * scale[j]
             B[1, 0, 6 * a + 3] = 1.0  # twist linear along the element
@@ -283,6 +294,10 @@ def _assemble(cfg: BridgeConfig, sec: SectionProperties, E: float, pier_width: f
     n_e = cfg.elements_per_span
     le = cfg.span_length / n_e
     z_axis = cfg.pier.height + sec.shear_centre_z
+    if is_curved(cfg.plan_curvature):
+        lay = curved_frame(fa, cfg, girder, pier, z_axis, n_spans, supports)
+        return _frame_of(fa, lay.girder_nodes, lay.pier_nodes, le, lay.element_stretch,
+                         lay.node_stretch)
     # pier tops (bearing level) at the intermediate supports
     pier_tops, pier_nodes = {}, []
     for j in supports:
@@ -309,12 +324,20 @@ def _assemble(cfg: BridgeConfig, sec: SectionProperties, E: float, pier_width: f
                 fa.rigid_link(end, pier_tops[support], dofs)
             else:
                 fa.fix(end, dofs)
+    return _frame_of(fa, girder_nodes, pier_nodes, le)
+
+
+def _frame_of(fa: FrameAssembler, girder_nodes, pier_nodes, le: float,
+              element_stretch: np.ndarray | None = None,
+              node_stretch: np.ndarray | None = None) -> _Frame:
+    """Assemble ``fa`` and reduce it to the free coordinates."""
     K, M, T = fa.assemble()
     groups = np.array([_GROUP_INDEX[_DOF_GROUP[d % 6]] for d in range(fa.n_full)])
     for nd in pier_nodes:
         groups[6 * nd:6 * nd + 6] = _GROUP_INDEX["pier"]
     return _Frame(K=_reduce(K, T), M=_reduce(M, T), T=T, M_full=M, groups=groups,
-                  girder_nodes=tuple(map(tuple, girder_nodes)), element_length=le)
+                  girder_nodes=tuple(map(tuple, girder_nodes)), element_length=le,
+                  element_stretch=element_stretch, node_stretch=node_stretch)
 
 
 
@@ -352,11 +375,13 @@ def calibrate(cfg: BridgeConfig, unit: bool = False) -> tuple[float, float]:
     """Girder E [Pa] and pier width [m] meeting the first vertical and lateral targets
     (``unit``: those of one span on half piers, ``limenv.bridge.viaduct``).
 
-    Cached on the fields that change the frequencies (not modes kept, damping, track).
+    Cached on the fields that change the frequencies (not modes kept, damping, track). A
+    curved girder takes the straight girder's knobs (the targets are those of the paper's
+    straight bridge): the calibration runs with ``plan_curvature`` = ().
     """
     base = replace(cfg, n_modes=1, damping_model="modal", damping_ratio=0.0,
                    rayleigh_upper_hz=None, track_eccentricity=0.0, rail_height=0.0,
-                   calibrate=True)
+                   calibrate=True, plan_curvature=())
     if unit:
         base = replace(base, n_spans=1, modal_basis="frame", monitor_spans=None, window=True)
     return _calibrate(base, unit)
@@ -453,7 +478,8 @@ def _model_from_frame(frame: _Frame, omega, phi, zeta, labels, *, n_spans, span_
                       section=None, mass_per_length=None, calibration=None,
                       fractions=None) -> BridgeModel:
     centre = np.asarray(
-        (frame.T.T @ _centre_basis(frame.girder_nodes, frame.T.shape[0], frame.element_length)
+        (frame.T.T @ _centre_basis(frame.girder_nodes, frame.T.shape[0], frame.element_length,
+                                   frame.element_stretch)
          .reshape(-1, frame.T.shape[0]).T).T).reshape(-1, 3, 4, frame.T.shape[1])
     # track line: lateral at the rail head Y - h4 theta, roll, vertical at y = +e: Z + e theta
     comb = np.array([[1.0, -h4, 0.0], [0.0, 1.0, 0.0], [0.0, e, 1.0]])
@@ -469,6 +495,8 @@ def _model_from_frame(frame: _Frame, omega, phi, zeta, labels, *, n_spans, span_
     nodes = np.array(frame.girder_nodes)
     node_shapes = np.stack([full[6 * nodes + d] * sgn for d, sgn in
                             ((1, 1.0), (5, 1.0), (3, 1.0), (2, 1.0), (4, -1.0))], axis=2)
+    if frame.node_stretch is not None:  # slopes per metre of girder -> per metre of station
+        node_shapes[:, :, [1, 4]] *= frame.node_stretch[:, :, None, None]
     node_x = (np.arange(n_spans)[:, None] * span_length
               + np.arange(nodes.shape[1])[None, :] * frame.element_length)
     _freeze(omega, phi, zeta, damping, midspan_x, coef, mid, frame.K, frame.M, track, centre,
