@@ -53,7 +53,7 @@ SAMPLES = {
     "contact": "hertz",
     "hertz": HertzContact(wheel_radius=0.4), "creep": CreepContact(friction=0.2),
     "bridge": BridgeConfig(n_modes=12), "vehicle": VehicleConfig(car_body_mass=30000.0),
-    "curve_radius": -250.0, "cant": 40.0, "transition": 20.0,
+    "curve_radius": -250.0, "cant": 40.0, "transition": 20.0, "curved_girder": False,
 }
 TARGET = Scenario(**SAMPLES)
 # the alignment replaces the one curve's fields: sampled on its own
@@ -141,7 +141,8 @@ def test_shared_fields_are_the_specs_and_the_lim():
     assert set(SHARED_FIELDS) == {"bridge", "n_cars", "dt", "run_in", "run_out", "taper",
                                   "lim", "actuator_tau", "lim_tol", "plate_follows_track",
                                   "tilt_gravity", "contact", "hertz", "creep",
-                                  "curve_radius", "cant", "transition", "alignment"}
+                                  "curve_radius", "cant", "transition", "alignment",
+                                  "curved_girder"}
 
 
 # -- presets: the defaults the entry points had before them (literal, from their code) ----

@@ -182,6 +182,7 @@ BAD_SCENARIO_VALUES = {
     "contact": "soft", "hertz": "stiff", "creep": "dry",
     "bridge": "no_such_bridge.yaml", "vehicle": "paper",
     "curve_radius": 10.0, "cant": 300.0, "transition": -1.0, "alignment": "no_such.csv",
+    "curved_girder": 1,
 }
 
 

@@ -391,6 +391,10 @@ def _yaml_number(x) -> str:
 
 def bridge_yaml(cfg: BridgeConfig, name: str = "") -> str:
     """The bridge file of ``cfg`` (``load`` of it gives ``cfg`` back, float for float)."""
+    if cfg.plan_curvature:
+        raise ValueError("plan_curvature: a curved girder has no bridge-file form (the file "
+                         "describes a straight bridge; set BridgeConfig.plan_curvature, or "
+                         "Scenario.curved_girder on a curved alignment)")
     n = _yaml_number
     sec = cfg.section
     pier = cfg.pier

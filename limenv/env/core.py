@@ -355,8 +355,7 @@ class LimBridgeEnv(Env):
                 default 20.
             taper: irregularity fade-in length [m], default 20 (run_in, run_out and
                 taper in [0, 1e4]).
-            actuator_tau: first-order lag of the secondary actuators [s], >= 0,
-                default 0.01.
+            actuator_tau: first-order lag of the secondary actuators [s], >= 0, default 0.01.
             lim_tol: LIM force fixed-point tolerance, relative to the design force, in
                 (0, 1e-3], default 1e-7.
             plate_follows_track: the plate follows the track's long waves, default True.
@@ -365,6 +364,7 @@ class LimBridgeEnv(Env):
             cant: its cant [mm], 0-200, default 0.
             transition: its clothoids [m], at most ``run_in``, default 0.
             alignment: an alignment CSV (station, curvature, cant), default None.
+            curved_girder: the girder follows a curved track's plan curve, default True.
             max_vertical_force: vertical actuator force at ``|action| = 1`` [N], > 0,
                 default 10e3.
             max_lateral_force: lateral actuator force at ``|action| = 1`` [N], > 0,

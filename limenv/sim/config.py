@@ -301,6 +301,11 @@ class Scenario:
     alignment: Alignment | None = _field(FieldSpec(
         resolve_alignment, "name", "", "alignment CSV of station [m], curvature [1/m], cant "
         "[m] (limenv.track.alignment), in place of curve_radius", shared=True), None)
+    curved_girder: bool = _field(FieldSpec(
+        _flag, "flag", "", "on a curved alignment the bridge's girder follows the track's plan "
+        "curvature over the bridge (BridgeConfig.plan_curvature, docs/CURVES.md; a bridge "
+        "given its own plan_curvature or imported modes is used as given); False: a "
+        "straight girder under the curved track, the earlier model", shared=True), True)
 
     def __post_init__(self) -> None:
         # numpy scalars, Fractions, lists -> plain values; a profile path is read once,
@@ -341,6 +346,30 @@ class Scenario:
                 raise ValueError(f"alignment {a.source} covers [{a.x_start:g}, {a.x_end:g}] m,"
                                  f" but this passage needs [{lo:g}, {hi:g}] m (x = 0 at the "
                                  "first abutment)")
+        if (self.curved_girder and isinstance(self.bridge, BridgeConfig)
+                and self.bridge.modal_basis != "frame" and self.track_alignment is not None):
+            raise ValueError("curved_girder: a viaduct of per-span modal groups "
+                             "(bridge.modal_basis='span') has straight spans only; set "
+                             "curved_girder=False for a straight girder under the curve")
+
+    @property
+    def girder_bridge(self):
+        """The bridge the passage couples to: ``bridge``, or, with ``curved_girder`` on a
+        curved alignment, that ``BridgeConfig`` with the alignment's curvature over the
+        bridge as its ``plan_curvature`` (its knots between the abutments, and the
+        abutments)."""
+        bridge, alignment = self.bridge, self.track_alignment
+        if (not self.curved_girder or alignment is None
+                or not isinstance(bridge, BridgeConfig) or bridge.plan_curvature):
+            return bridge
+        length = bridge.n_spans * bridge.span_length
+        inner = [(float(x), float(k)) for x, k in zip(alignment.x, alignment.kappa,
+                                                       strict=True) if 0.0 < x < length]
+        knots = ((0.0, float(alignment.curvature(0.0))), *inner,
+                 (length, float(alignment.curvature(length))))
+        if not any(k != 0.0 for _, k in knots):
+            return bridge
+        return replace(bridge, plan_curvature=knots)
 
     def alignment_range(self) -> tuple[float, float]:
         """The stretch of track [m] an alignment must cover: every body of the train from

@@ -133,7 +133,7 @@ class BatchSimulator:
             _check_shared(s, base, f"scenarios[{i}]")
         self.scenarios = scenarios
         self.parallel = bool(parallel)
-        self.bridge = _bridge(base.bridge)
+        self.bridge = _bridge(base.girder_bridge)
         self.contact = contact_model(base.contact)
         cars = [_car_of(s) for s in scenarios]
         self.car = cars[0]
