@@ -236,3 +236,34 @@ def test_a_straight_plan_curvature_is_the_straight_bridge_and_bad_knots_are_refu
         bridge_yaml(BridgeConfig(plan_curvature=((0.0, 0.01), (PAPER_LENGTH, 0.01))))
     assert replace(BridgeConfig(), plan_curvature=[[0, 0.001], [PAPER_LENGTH, 0.001]]) \
         .plan_curvature == ((0.0, 0.001), (PAPER_LENGTH, 0.001))
+
+
+# -- the link from the scenario ------------------------------------------------------------
+
+def test_the_scenario_lays_the_girder_on_the_track_curve_over_the_bridge():
+    from limenv.sim import Scenario
+    from limenv.sim.presets import CURVED_RADIUS, PAPER_CASE_CURVED
+
+    k = 1 / CURVED_RADIUS
+    assert PAPER_CASE_CURVED.girder_bridge.plan_curvature == ((0.0, k), (PAPER_LENGTH, k))
+    assert replace(PAPER_CASE_CURVED, bridge=BridgeConfig(n_modes=20)).girder_bridge \
+        == BridgeConfig(n_modes=20, plan_curvature=((0.0, k), (PAPER_LENGTH, k)))
+    straight = replace(PAPER_CASE_CURVED, curved_girder=False)
+    assert straight.girder_bridge is straight.bridge
+    plain = Scenario()
+    assert plain.girder_bridge is plain.bridge  # straight track: nothing changes
+    # an alignment whose transition ends inside the bridge: its knot and ramp are sampled
+    from limenv.track.alignment import Alignment
+
+    ramp = Alignment(np.array([-300.0, 20.0, 1000.0]), np.array([0.0, 0.004, 0.004]),
+                     np.array([0.0, 0.05, 0.05]))
+    knots = Scenario(alignment=ramp).girder_bridge.plan_curvature
+    np.testing.assert_allclose(knots, ((0.0, 0.004 * 300 / 320), (20.0, 0.004),
+                                       (PAPER_LENGTH, 0.004)), rtol=1e-14)
+    own = BridgeConfig(plan_curvature=((0.0, 0.001), (PAPER_LENGTH, 0.001)))
+    assert replace(PAPER_CASE_CURVED, bridge=own).girder_bridge is own  # given: as given
+    with pytest.raises(ValueError, match="curved_girder"):
+        replace(PAPER_CASE_CURVED, bridge=BridgeConfig(modal_basis="span"))
+    replace(PAPER_CASE_CURVED, bridge=BridgeConfig(modal_basis="span"), curved_girder=False)
+    with pytest.raises(ValueError, match="curved_girder"):
+        replace(PAPER_CASE_CURVED, curved_girder="yes")
