@@ -267,3 +267,54 @@ def test_the_scenario_lays_the_girder_on_the_track_curve_over_the_bridge():
     replace(PAPER_CASE_CURVED, bridge=BridgeConfig(modal_basis="span"), curved_girder=False)
     with pytest.raises(ValueError, match="curved_girder"):
         replace(PAPER_CASE_CURVED, curved_girder="yes")
+
+
+def _passage_with_twist(scenario, seed: int = 1, chunk: int = 100):
+    """The passage's results and the girder's midspan twist of span 2 [rad] every
+    ``chunk`` steps, from the solver's modal coordinates (``kept_modes`` order)."""
+    from limenv.bridge.model import TrackShapeTable
+    from limenv.sim import Simulator
+
+    sim = Simulator(scenario)
+    model, kept = sim.batch.bridge, np.asarray(sim.batch.kept_modes)
+    centre = TrackShapeTable(model.track_table.element_length,
+                             np.einsum("kipf,fn->kinp", model.centre_basis, model.mode_shapes))
+    theta_mid = centre.evaluate(float(model.midspan_x[1]))[1, kept]
+    sim.reset(seed)
+    rows, twist, done = [], [], 0
+    while done < sim.n_steps:
+        view = sim.step(min(chunk, sim.n_steps - done))
+        assert view.status == 0
+        rows.append(view.rows)
+        done += view.rows.shape[0]
+        twist.append(float(theta_mid @ sim.batch.state.q[0]))
+    return sim, np.concatenate(rows), np.array(twist)
+
+
+def test_the_curved_passage_reaches_the_curved_deck():
+    """paper_case_curved (one car, 55 km/h: balanced cant) on the curved girder and on the
+    straight one: the straight girder under the curve is the earlier model (its bridge is
+    the straight build, its rows those of a straight girder), the curved one moves the deck's
+    lateral midspan response and rolls the girder outward, against the inward twist of
+    the eccentric track load."""
+    from limenv.sim.presets import preset_scenario
+
+    out = {}
+    for curved in (False, True):
+        sc = preset_scenario("paper_case_curved", n_cars=1, speed_kmh=55.0,
+                             curved_girder=curved)
+        sim, rows, twist = _passage_with_twist(sc)
+        res = sim.batch.results(rows)
+        out[curved] = (sim, res, twist, sc)
+    sim0, res0, tw0, _ = out[False]
+    sim1, res1, tw1, sc1 = out[True]
+    assert sim0.batch.bridge is build_bridge(BridgeConfig())
+    assert sc1.girder_bridge.plan_curvature and sim1.batch.bridge is build_bridge(
+        sc1.girder_bridge)
+    lat0 = res0.extra_indices()["deck_lateral_displacement_total_mm"]
+    lat1 = res1.extra_indices()["deck_lateral_displacement_total_mm"]
+    assert np.isfinite(lat1) and lat1 > 0.0 and abs(lat1 - lat0) > 1e-3 * lat0
+    # the eccentric track load twists the girder inward (theta_x < 0: the left, inner side
+    # down); on the curved girder the bending-torsion coupling rolls it back outward
+    assert tw0.min() < 0.0 and tw1.min() < 0.0
+    assert tw1.min() > tw0.min()
