@@ -318,3 +318,23 @@ def test_the_curved_passage_reaches_the_curved_deck():
     # down); on the curved girder the bending-torsion coupling rolls it back outward
     assert tw0.min() < 0.0 and tw1.min() < 0.0
     assert tw1.min() > tw0.min()
+
+
+def test_mode_slopes_are_per_metre_of_track_station():
+    """One span laid out along the track on R = 300 m, the girder e = 2.05 m outside it
+    (1 + e/R longer): its first vertical mode is a half sine over the span in track station,
+    so the centre line's slope at the bearing, per metre of station, is pi/L times the
+    midspan amplitude (the girder's own slope per metre of girder is 1 + e/R smaller)."""
+    from limenv.bridge.model import TrackShapeTable
+
+    L, R = 29.9, 300.0
+    cfg = BridgeConfig(n_spans=1, n_modes=12, elements_per_span=40, calibrate=False,
+                       plan_curvature=((0.0, 1 / R), (L, 1 / R)))
+    model = build_bridge(cfg)
+    centre = TrackShapeTable(model.track_table.element_length,
+                             np.einsum("kipf,fn->kinp", model.centre_basis, model.mode_shapes))
+    n = model.mode_labels.index("vertical")
+    ratio = centre.evaluate(0.0, 1)[2, n] * L / (math.pi * centre.evaluate(L / 2)[2, n])
+    assert ratio == pytest.approx(1.0, abs=5e-4)
+    assert model.node_shapes[0, 0, 4, n] == pytest.approx(centre.evaluate(0.0, 1)[2, n],
+                                                           rel=1e-6)
