@@ -10,7 +10,10 @@ for one isolated simply supported Euler-Bernoulli span (verification cases).
 Geometry: x along the track from the first abutment, the girder axis through the
 section's shear centre at y = 0; the track centre line at y = +e, the rail head
 h4 above the shear centre. Girder ends are tied to the support through a rigid
-vertical arm from the pier top (bearing level) to the girder axis.
+vertical arm from the pier top (bearing level) to the girder axis. With a
+``plan_curvature`` the girder lies on the plan curve instead (``limenv.bridge.curved``:
+chord elements, nodal frames along the local tangent), x the track station; the tables
+read the same local DOFs.
 """
 
 from __future__ import annotations
