@@ -172,7 +172,7 @@ def naive_curve_forcing(car, cfg, grid, v, xc):
     definition, f = -M A - K T - C T', evaluated independently): T the offsets of the
     bodies' track frames from the car centre's frame by quadrature of the curvature
     (``_frame_offset``), T' by central differences in ``xc``, A the frames' accelerations
-    with gravity in the canted plane."""
+    with gravity in the canted plane and the frames' roll acceleration at the ramp ends."""
     a, b0, g = grid.alignment, grid.half_spacing, car.gravity
     coords = _twin_coordinates(car, cfg, grid.wheel_radius)
 
@@ -191,10 +191,19 @@ def naive_curve_forcing(car, cfg, grid, v, xc):
     T = offsets(xc)
     dT = (offsets(xc + h) - offsets(xc - h)) / (2 * h)
     A = np.zeros(len(coords))
-    for i, (motion, x, _, _) in enumerate(coords):
+    for i, (motion, x, z, y) in enumerate(coords):
         xb = xc + x
+        # the frame's roll acceleration V^2 phi'': an impulse at each end of a cant ramp,
+        # here the change of the roll slope phi' across the table's cell dx around xb
+        # (a box of the impulse's area, centred on the ramp end)
+        roll_acc = -v * v * (a.cant_slope(xb + grid.dx / 2)
+                             - a.cant_slope(xb - grid.dx / 2)) / (2 * b0 * grid.dx)
         if motion == "y":
-            A[i] = v * v * a.curvature(xb) - g * a.cant_at(xb) / (2 * b0)
+            A[i] = v * v * a.curvature(xb) - g * a.cant_at(xb) / (2 * b0) - z * roll_acc
+        elif motion == "roll":
+            A[i] = roll_acc
+        elif motion == "z":
+            A[i] = y * roll_acc
         elif motion == "yaw":
             A[i] = v * v * (a.curvature(xb + h) - a.curvature(xb - h)) / (2 * h)
     nf, ni = car.n_free, car.n_iface

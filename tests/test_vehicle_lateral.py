@@ -97,22 +97,56 @@ def test_rigid_bogie_with_kalkers_coefficients(contact):
     assert measured < 2.0 * math.pi * math.sqrt((R0 * b / lam) * (1.0 + (d / b) ** 2))
 
 
+@pytest.mark.parametrize("tilt_gravity", [True, False])
 @pytest.mark.parametrize("load", ["AW0", "AW2"])
-def test_lateral_car_is_the_lateral_block_of_the_project_car(load):
+def test_lateral_car_is_the_lateral_block_of_the_project_car(load, tilt_gravity):
     """Without the longitudinal springs (which only act on the new wheelset yaw and the
     bogies' yaw against them) the body and bogie block equals build_car's lateral block
-    (y, roll, yaw of each body) with the linearised LIM attraction, gravity on the tilted
-    bodies left out as in the lateral model (``limenv.vehicle.lateral``)."""
+    (y, roll, yaw of each body) with the linearised LIM attraction, with or without the
+    gravitational stiffness of the tilted bodies as the car is built; so does the coupling
+    of the bodies to the wheelsets' lateral coordinates (the project car's interface
+    columns: its wheelsets follow the track)."""
     cfg = VehicleConfig(primary_longitudinal_stiffness=0.0,
                         secondary_longitudinal_stiffness=0.0)
-    lat = lateral_car(cfg, load)
-    ref = build_car(cfg, load, include_lim_stiffness=True, tilt_gravity=False)
+    lat = lateral_car(cfg, load, tilt_gravity=tilt_gravity)
+    ref = build_car(cfg, load, include_lim_stiffness=True, tilt_gravity=tilt_gravity)
     idx = [5 * b + j for b in range(3) for j in range(3)]
     for name in ("M", "C", "K"):
         np.testing.assert_allclose(getattr(lat, name)[:9, :9],
                                    getattr(ref, name)[np.ix_(idx, idx)], rtol=1e-12,
                                    atol=1e-9 * np.abs(getattr(ref, name)).max())
+    ws_y = [list(ref.iface_names).index(f"wheelset {l} y") for l in range(4)]
+    np.testing.assert_allclose(lat.K[:9, WHEELSETS_Y], ref.K_uw[np.ix_(idx, ws_y)], rtol=1e-12,
+                               atol=1e-9 * np.abs(ref.K).max())
+    np.testing.assert_allclose(lat.K[np.ix_(WHEELSETS_Y, WHEELSETS_Y)],
+                               ref.K_ww[np.ix_(ws_y, ws_y)], rtol=1e-12,
+                               atol=1e-9 * np.abs(ref.K).max())
     np.testing.assert_allclose(lat.wheel_loads, ref.static_wheel_loads, rtol=1e-12)
+
+
+@pytest.mark.parametrize("load", ["AW0", "AW2"])
+def test_lateral_car_gravity_stiffness_closed_forms(load):
+    """The gravitational stiffness of the tilted bodies against
+    limenv.vehicle.car.gravity_stiffness's closed forms (W_c the car-body weight, W_t a
+    bogie's, F_0 a motor's attraction): the car-body roll -W_c h1, coupled to each bogie's
+    roll by +W_c h1 / 2; the car body pushed laterally by the force -W_c theta_bogie / 2 of
+    its weight on each tilted bogie (the stiffness +W_c / 2); a bogie's roll
+    +W_c h2 / 2 - (W_c / 2 + W_t + F_0) h3. It is the default."""
+    cfg = VehicleConfig()
+    with_g, without = lateral_car(cfg, load), lateral_car(cfg, load, tilt_gravity=False)
+    Kg = with_g.K - without.K
+    g, h1, h2, h3 = cfg.gravity, cfg.h1, cfg.h2, cfg.h3
+    Wc, Wt, F0 = cfg.car_body_mass_for(load) * g, cfg.bogie_mass * g, cfg.lim.design_force
+    scale = Wc * h1
+    expected = {(1, 1): -Wc * h1, (1, 4): Wc * h1 / 2, (1, 7): Wc * h1 / 2,
+                (0, 4): Wc / 2, (0, 7): Wc / 2,
+                (4, 4): Wc * h2 / 2 - (Wc / 2 + Wt + F0) * h3,
+                (7, 7): Wc * h2 / 2 - (Wc / 2 + Wt + F0) * h3}
+    for (i, j), val in expected.items():
+        assert Kg[i, j] == pytest.approx(val, rel=1e-9, abs=1e-9 * scale), (i, j)
+        assert Kg[j, i] == pytest.approx(val, rel=1e-9, abs=1e-9 * scale), (j, i)
+    with pytest.raises(TypeError, match="tilt_gravity"):
+        lateral_car(cfg, load, tilt_gravity=1)
 
 
 def test_lateral_car_translates_freely_without_its_contacts():

@@ -36,17 +36,21 @@ def register(subparsers) -> None:
                    help="wheel-rail friction coefficient (default 0.3)")
     p.add_argument("--nonlinear", action="store_true",
                    help="also find the lowest speed of a flange limit cycle (time runs, slower)")
+    p.add_argument("--no-tilt-gravity", dest="tilt_gravity", action="store_false",
+                   help="leave out the gravitational stiffness of the tilted bodies")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=run)
 
 
 def summary(load: str, profile: str = "conical", friction: float = 0.3,
-            nonlinear: bool = False, cfg: VehicleConfig | None = None) -> dict:
-    """Everything ``limenv hunting`` prints, SI units."""
+            nonlinear: bool = False, cfg: VehicleConfig | None = None,
+            tilt_gravity: bool = True) -> dict:
+    """Everything ``limenv hunting`` prints, SI units; ``tilt_gravity``: the lateral model's
+    gravitational stiffness of the tilted bodies (limenv.vehicle.lateral.lateral_car)."""
     cfg = VehicleConfig() if cfg is None else cfg
     contact = CreepContact(profile=WheelProfile(kind=profile), friction=friction)
     r0 = HertzContact().wheel_radius
-    model = lateral_car(cfg, load)
+    model = lateral_car(cfg, load, tilt_gravity)
     guidance = guidance_model(contact, r0, model.wheel_loads)
     geo = guidance.geometry
     lam = geo.derivative_at_centre()[0] / 2.0
@@ -66,6 +70,7 @@ def summary(load: str, profile: str = "conical", friction: float = 0.3,
                         "frequency_hz": float(ev[j].imag / (2 * math.pi))}
     out = {
         "load": load,
+        "tilt_gravity": tilt_gravity,
         "profile": profile,
         "friction": friction,
         "equivalent_conicity": lam,
@@ -90,7 +95,8 @@ def summary(load: str, profile: str = "conical", friction: float = 0.3,
 
 
 def run(args: argparse.Namespace) -> int:
-    s = summary(args.load, args.profile, args.friction, args.nonlinear)
+    s = summary(args.load, args.profile, args.friction, args.nonlinear,
+                tilt_gravity=args.tilt_gravity)
     if args.json:
         print_json(s)
         return 0

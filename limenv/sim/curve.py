@@ -15,8 +15,13 @@ all as forcing of the existing equations (the car matrices are not changed):
    ``J_z`` this is the lateral force ``-m (V^2 kappa + g phi) = -m a_nc`` at its centre of
    gravity (``a_nc = V^2 kappa - g h / (2 b0)``, the uncompensated acceleration) and the yaw
    moment ``-J_z V^2 dkappa/dx``: ``-M A`` with ``A`` the frames' accelerations per
-   coordinate. The roll acceleration of the frame, ``V^2 phi''``, is zero on the linear cant
-   ramps and an impulse at their ends; it is left out.
+   coordinate. The frame also rolls with ``phi(x_b)``: its roll rate is ``V phi'`` and its
+   roll acceleration ``V^2 phi''`` (about its rail-level origin), which moves a point at the
+   height ``z_b`` laterally by ``-z_b V^2 phi''`` and a point at ``y_b`` from the centre line
+   up by ``y_b V^2 phi''`` (the second derivatives of the offsets ``T`` of item 2): ``A`` has
+   ``V^2 phi''`` on the roll rows and these on the lateral and vertical ones. The cant is
+   linear along its ramps, so ``phi''`` is zero on them and an impulse ``Delta(phi')
+   delta(x - x_k)`` at each ramp end ``x_k`` (``_roll_curvature``).
 2. The suspension between bodies at different stations. Relative to the frame at the car
    centre ``x_c``, the frame at ``x_b = x_c + s`` lies ``e = Y(x_b) - Y(x_c) - s psi(x_c)``
    to the side (the versine), is turned by ``psi(x_b) - psi(x_c)`` and rolled by
@@ -40,8 +45,10 @@ all as forcing of the existing equations (the car matrices are not changed):
 
 The car-body accelerations in the outputs are in the track plane: the lateral ones are the
 relative acceleration plus ``a_nc`` at the point's station (what an accelerometer fixed to
-the floor of a car body that did not roll would read). A body that rolls by ``phi_b`` on
-its suspension reads ``g phi_b`` more (the flexibility coefficient's share).
+the floor of a car body that did not roll would read), and at the ramp ends the frame's
+``-z V^2 phi''`` at the outputs' height ``z`` (the car body's centre of gravity). A body
+that rolls by ``phi_b`` on its suspension reads ``g phi_b`` more (the flexibility
+coefficient's share).
 
 On the rigid and Hertz contacts the wheelsets have no lateral DOF: they follow the track
 centre line with no angle of attack, and the lateral wheel-rail force is the quasi-static
@@ -52,7 +59,8 @@ wheelsets' offset, angle of attack and flange contact.
 What the curve leaves out (documented in docs/CURVES.md): the spring preloads turning with
 the relative roll of the frames in transitions and gravity on the bodies' own roll relative
 to the track (the gravitational stiffness of tilted bodies, a separate change of the car
-matrices), the frame's roll acceleration at the ends of the cant ramps, and any lateral part
+matrices), the frame's quadratic terms (the centripetal ``(V phi')^2`` of its roll rate and
+the Coriolis terms of the bodies' velocities in it), and any lateral part
 of the LIM: its force law has none, the reaction plate follows the track in its frame, and
 the motor's lateral offset over the plate (the bogie's lateral displacement plus the versine
 ``kappa l^2 / 8`` of the 2.4 m footprint, 4.8 mm at 150 m) changes no force in it.
@@ -157,7 +165,10 @@ def curve_forcing(car, cfg, grid: CurveGrid, speed: float, xc: np.ndarray):
     dT[:, vert] = (side[None, :] * (dphi_b - dphi_c))[:, vert]
     T[:, yaw] = (psi_b - psi_c)[:, yaw]
     dT[:, yaw] = (kap_b - kap_c)[:, yaw]
-    A[:, lat] = (speed ** 2 * kap_b + g * phi_b)[:, lat]
+    ddphi_b = _roll_curvature(grid, xb)
+    A[:, lat] = (speed ** 2 * (kap_b - height[None, :] * ddphi_b) + g * phi_b)[:, lat]
+    A[:, roll] = (speed ** 2 * ddphi_b)[:, roll]
+    A[:, vert] = (speed ** 2 * side[None, :] * ddphi_b)[:, vert]
     A[:, yaw] = (speed ** 2 * a.curvature_slope(xb))[:, yaw]
     K = np.block([[car.K, car.K_uw], [car.K_uw.T, car.K_ww]])
     C = np.block([[car.C, car.C_uw], [car.C_uw.T, car.C_ww]])
@@ -168,6 +179,30 @@ def curve_forcing(car, cfg, grid: CurveGrid, speed: float, xc: np.ndarray):
                       - height[None, :] * (phi_b - phi_c))
     _add_absent_lateral_offsets(car, K, lat, lateral_offset, f)
     return f
+
+
+def _roll_curvature(grid: CurveGrid, x) -> np.ndarray:
+    """``phi''`` [1/m^2] of the track plane's roll ``phi = -h / (2 b0)`` at the stations ``x``,
+    as its central second difference over the grid's spacing ``dx``.
+
+    The cant is piecewise linear, so ``phi''`` is a sum of impulses ``Delta_k delta(x - x_k)``
+    at the knots ``x_k`` (the ramp ends), ``Delta_k`` the jump of ``phi'`` there. The second
+    difference ``(phi(x + dx) - 2 phi(x) + phi(x - dx)) / dx^2`` of a kink at ``x_k`` is the
+    hat ``Delta_k max(0, 1 - |x - x_k| / dx) / dx``: zero along the ramps and on straight
+    track, and at each knot a triangle of the impulse's area ``Delta_k`` centred on it. The
+    step interpolates the table linearly between its grid points, and the linear
+    interpolant of samples ``p_i`` on a grid of spacing ``dx`` has the area ``dx sum p_i``
+    and the first moment ``dx sum p_i x_i``; for the hat's samples these are ``Delta_k`` and
+    ``Delta_k x_k`` exactly, wherever the knot falls between the grid points (the hat's
+    samples are the linear-interpolation weights of ``x_k``). So the forcing the step sees
+    keeps the impulse's area, the change ``V Delta_k`` of the frame's roll rate, and its
+    position, spread over two cells (``2 dx``, the table's own resolution) instead of being
+    lost between samples or put on the nearest one. Knots closer than ``2 dx`` (a step in
+    cant) sum their triangles. ``x`` may be any shape; the result has that shape."""
+    a, dx = grid.alignment, grid.dx
+    x = np.asarray(x, dtype=float)
+    h2 = a.cant_at(x + dx) - 2.0 * a.cant_at(x) + a.cant_at(x - dx)
+    return -h2 / (2.0 * grid.half_spacing * dx * dx)
 
 
 def _add_absent_lateral_offsets(car, K, lat, lateral_offset, f):
@@ -217,8 +252,11 @@ def curve_table(car, cfg, grid: CurveGrid, speed: float, Khat_inv: np.ndarray, Q
     names = list(car.dof_names)
     if obs_rows.shape[0] and "car body y" in names:
         iy, iyaw = names.index("car body y"), names.index("car body yaw")
+        height = coordinate_frames(car, cfg, grid.wheel_radius)[2]
+        z = height[iy]  # the outputs' height: the car body's centre of gravity
         for o in range(obs_rows.shape[0]):
             if obs_rows[o, iy] != 0.0:
-                obs[:, o] = uncompensated_acceleration(grid, speed, car.gravity,
-                                                       x + obs_rows[o, iyaw])
+                xo = x + obs_rows[o, iyaw]
+                obs[:, o] = (uncompensated_acceleration(grid, speed, car.gravity, xo)
+                             - z * speed ** 2 * _roll_curvature(grid, xo))
     return np.ascontiguousarray(np.hstack([du, dfc, kappa, obs]))

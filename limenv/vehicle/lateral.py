@@ -8,8 +8,10 @@ Models (``LateralModel``), all assembled from the project's bodies and springs
   motion locked (two DOF: the frame's lateral and yaw);
 - ``lateral_car``: the paper's car, body and two bogies (lateral, roll, yaw) and four
   wheelsets (lateral, yaw), 17 DOF, with Table 1's primary and secondary springs and
-  dampers, their longitudinal stiffness (``VehicleConfig``), and the roll stiffness of the
-  linearised LIM attraction (limenv.lim.linear_stiffness).
+  dampers, their longitudinal stiffness (``VehicleConfig``), the roll stiffness of the
+  linearised LIM attraction (limenv.lim.linear_stiffness) and, with ``tilt_gravity`` (the
+  default, as ``Scenario.tilt_gravity``), the gravitational stiffness of the tilted bodies
+  (``_gravity_stiffness``).
 
 The vertical and pitch motions decouple from these on straight symmetric track. Wheelsets
 keep their static wheel loads (limenv.vehicle.car, LIM attraction included); their roll
@@ -36,8 +38,16 @@ from numba import njit
 
 from limenv import validation as v
 from limenv.lim import linear_stiffness
-from limenv.vehicle.assembly import CoordinateStiffness, RigidBody, assemble
-from limenv.vehicle.car import _lim_car_springs, _longitudinal_springs, build_car
+from limenv.vehicle.assembly import CoordinateStiffness, RigidBody, assemble, preload_stiffness
+from limenv.vehicle.car import (
+    _lim_car_bodies,
+    _lim_car_springs,
+    _longitudinal_springs,
+    _static_displacement,
+    build_car,
+    check_flag,
+    lim_attraction,
+)
 from limenv.vehicle.config import VehicleConfig
 from limenv.vehicle.guidance import (
     GuidanceModel,
@@ -97,11 +107,58 @@ def rigid_bogie(cfg: VehicleConfig | None = None, load: str = "AW2") -> LateralM
                         C=np.zeros((2, 2)), K=np.zeros((2, 2)), W=W, wheel_loads=loads)
 
 
-def lateral_car(cfg: VehicleConfig | None = None, load: str = "AW2") -> LateralModel:
+def _suspension_tensions(cfg: VehicleConfig, load: str) -> list[float]:
+    """Static tensions [N] of the car's suspension springs (``_lim_car_springs``'s order),
+    negative in compression: the full car (limenv.vehicle.car.build_car's bodies) in
+    equilibrium on rigid, perfect track under gravity and the static LIM attraction, as
+    build_car computes them for its gravitational stiffness (``gravity_stiffness``)."""
+    body, bogies, wheelsets, plates = _lim_car_bodies(cfg, load)
+    springs = _lim_car_springs(cfg, body, bogies, wheelsets)
+    n_free, n = 15, 31
+    asm = assemble([body, *bogies, *wheelsets, *plates], springs, n)
+    load_u = np.zeros(n_free)
+    for rb in (body, *bogies):
+        load_u[rb.coords[3]] -= rb.mass * cfg.gravity
+    for bogie in bogies:
+        load_u[bogie.coords[3]] -= cfg.lim.design_force
+    q = np.zeros(n)
+    q[:n_free] = _static_displacement(asm, n_free, load_u)
+    return [s.stiffness * float(s.row(n) @ q) for s in springs]
+
+
+def _gravity_stiffness(cfg: VehicleConfig, load: str, springs, bogies, n: int) -> np.ndarray:
+    """Gravitational stiffness (n, n) of the lateral model's tilted bodies: the preloads of
+    the suspension ``springs`` (``_lim_car_springs`` on the model's bodies) and of the LIM
+    attraction, each turned with the body it stands on
+    (limenv.vehicle.assembly.preload_stiffness), with the static tensions of the full car
+    (``_suspension_tensions``) and the attraction ``F_0`` towards a plate that, on rigid
+    track, neither moves nor rolls (a body without coordinates). The vertical motions are
+    absent here, which drops nothing: the preloads' second-order elongation of a vertical
+    spring has no term in a vertical displacement (``preload_stiffness``), so this is the
+    full car's gravitational stiffness restricted to the lateral coordinates, the rails'
+    and plates' held at zero; the wheelset's roll and yaw carry none (its vertical springs
+    do not tilt with its yaw, and its roll is the track's). On the car it is (W_c the
+    car-body weight, W_t a bogie's; limenv.vehicle.car.gravity_stiffness) -W_c h1 on the
+    car-body roll, -(W_c / 2 + W_t + F_0) h3 + W_c h2 / 2 on a bogie's, and the lateral
+    components -W theta of the weights carried on tilted supports."""
+    plates = [RigidBody(f"plate {m}", 0.0, (0.0, 0.0, 0.0), (-1, -1, -1, -1, -1))
+              for m in range(len(bogies))]
+    extra = lim_attraction(bogies, plates, cfg.lim.design_force)
+    elements = list(springs) + [e for e, _ in extra]
+    tensions = _suspension_tensions(cfg, load) + [t for _, t in extra]
+    return preload_stiffness(elements, tensions, n)
+
+
+def lateral_car(cfg: VehicleConfig | None = None, load: str = "AW2",
+                tilt_gravity: bool = True) -> LateralModel:
     """The paper's car in its lateral DOF (module docstring): car body (y, roll, yaw) 0..2,
-    bogie j (y, roll, yaw) 3 + 3j.., wheelset l (y, yaw) 9 + 2l, 10 + 2l."""
+    bogie j (y, roll, yaw) 3 + 3j.., wheelset l (y, yaw) 9 + 2l, 10 + 2l. ``tilt_gravity``
+    adds the gravitational stiffness of the tilted bodies (``_gravity_stiffness``; the
+    project car's, limenv.vehicle.car.build_car); without it gravity is the constant wheel
+    loads only."""
     cfg = VehicleConfig() if cfg is None else cfg
     v.one_of("load", load, ("AW0", "AW2"))
+    tilt_gravity = check_flag("tilt_gravity", tilt_gravity)
     j_roll, j_pitch, j_yaw = cfg.car_body_inertia_for(load)
     body = RigidBody("car body", cfg.car_body_mass_for(load), (j_roll, j_pitch, j_yaw),
                      (0, 1, 2, -1, -1))
@@ -112,8 +169,8 @@ def lateral_car(cfg: VehicleConfig | None = None, load: str = "AW2") -> LateralM
     wheelsets = [RigidBody(f"wheelset {l}", cfg.wheelset_mass, (cfg.wheelset_roll_inertia, 0.0, jw),
                            (9 + 2 * l, -1, 10 + 2 * l, -1, -1)) for l in range(4)]
     n = 17
-    springs = _lim_car_springs(cfg, body, bogies, wheelsets)
-    springs += _longitudinal_springs(cfg, body, bogies, wheelsets)
+    suspension = _lim_car_springs(cfg, body, bogies, wheelsets)
+    springs = suspension + _longitudinal_springs(cfg, body, bogies, wheelsets)
     lim_roll = []
     J = linear_stiffness(cfg.lim)
     for j, bogie in enumerate(bogies):
@@ -121,13 +178,14 @@ def lateral_car(cfg: VehicleConfig | None = None, load: str = "AW2") -> LateralM
         G[2, bogie.coords[1]] = 1.0  # slope across the motor = bogie roll (plate on rigid track)
         lim_roll.append(CoordinateStiffness(f"lim {j}", G, J))
     asm = assemble([body, *bogies, *wheelsets], springs, n, lim_roll)
+    K = asm.K + _gravity_stiffness(cfg, load, suspension, bogies, n) if tilt_gravity else asm.K
     W = np.zeros((8, n))
     for l in range(4):
         W[2 * l, 9 + 2 * l] = 1.0
         W[2 * l + 1, 10 + 2 * l] = 1.0
     names = tuple(f"{b.name} {m}" for b in (body, *bogies) for m in ("y", "roll", "yaw"))
     names += tuple(f"wheelset {l} {m}" for l in range(4) for m in ("y", "yaw"))
-    return LateralModel(dof_names=names, M=asm.M, C=asm.C, K=asm.K, W=W,
+    return LateralModel(dof_names=names, M=asm.M, C=asm.C, K=K, W=W,
                         wheel_loads=build_car(cfg, load).static_wheel_loads)
 
 
