@@ -22,8 +22,9 @@ WHEELSET_Y = [31, 33, 35, 37]  # the guided wheelsets' lateral DOF
 @pytest.mark.parametrize("load", ["AW2", "AW0"])
 def test_linearised_creep_car_has_the_lateral_cars_critical_speed(load):
     """The coupled car (39 DOF: vertical, Hertz contacts and rail masses included) linearised
-    on rigid track loses stability where the 17-DOF lateral car does (277.7 km/h AW2,
-    230.2 km/h AW0), within 1 %: the vertical DOF do not shift the hunting onset."""
+    on rigid track loses stability where the 17-DOF lateral car does (277.3 km/h AW2,
+    230.5 km/h AW0, both with gravity on the tilted bodies), within 1 %: the vertical DOF
+    do not shift the hunting onset."""
     car = build_creep_car(load=load, speed=20.0)
     model = rigid_track_lateral_model(car)
     speeds = np.arange(150.0, 400.0, 10.0) / 3.6

@@ -46,7 +46,10 @@ all as forcing of the existing equations (the car matrices are not changed):
 The car-body accelerations in the outputs are in the track plane: the lateral ones are the
 relative acceleration plus ``a_nc`` at the point's station (what an accelerometer fixed to
 the floor of a car body that did not roll would read), and at the ramp ends the frame's
-``-z V^2 phi''`` at the outputs' height ``z`` (the car body's centre of gravity). A body
+``-z V^2 phi''`` at the outputs' height ``z`` (the car body's centre of gravity), in the
+car body's frame at the car centre, which the car body's DOF are measured in: the car
+body's own forcing ``-m A`` then puts the opposite impulse into its relative acceleration,
+and the sum, its acceleration in absolute terms, carries only the suspension's forces. A body
 that rolls by ``phi_b`` on its suspension reads ``g phi_b`` more (the flexibility
 coefficient's share).
 
@@ -254,9 +257,9 @@ def curve_table(car, cfg, grid: CurveGrid, speed: float, Khat_inv: np.ndarray, Q
         iy, iyaw = names.index("car body y"), names.index("car body yaw")
         height = coordinate_frames(car, cfg, grid.wheel_radius)[2]
         z = height[iy]  # the outputs' height: the car body's centre of gravity
+        roll = -z * speed ** 2 * _roll_curvature(grid, x)
         for o in range(obs_rows.shape[0]):
             if obs_rows[o, iy] != 0.0:
-                xo = x + obs_rows[o, iyaw]
-                obs[:, o] = (uncompensated_acceleration(grid, speed, car.gravity, xo)
-                             - z * speed ** 2 * _roll_curvature(grid, xo))
+                obs[:, o] = uncompensated_acceleration(grid, speed, car.gravity,
+                                                       x + obs_rows[o, iyaw]) + roll
     return np.ascontiguousarray(np.hstack([du, dfc, kappa, obs]))
