@@ -167,12 +167,35 @@ def _twin_coordinates(car, cfg, r0):
     return out
 
 
+def _roll_impulses(grid, xc, s):
+    """phi'' [1/m^2] of the body at the station ``s`` from the car centre ``xc``, as the step
+    sees it: the cant's kinks are impulses Delta_k delta(x - x_k) of phi = -h / (2 b0), each
+    Delta_k the jump of the cant's slope at the knot x_k (from the knots' own values) over
+    -2 b0; projected on the hat functions of the table's grid in the car-centre position
+    (points x_i, spacing dx: the point's weight is the integral of its hat against the
+    impulse, over dx), and interpolated linearly between the two points around ``xc``."""
+    a, dx = grid.alignment, grid.dx
+    slope = np.diff(a.cant) / np.diff(a.x)
+    jumps = -(slope[1:] - slope[:-1]) / (2 * grid.half_spacing)
+    knots = a.x[1:-1]
+    i = int(np.clip((xc - grid.x0) // dx, 0, grid.n - 2))
+    w = (xc - (grid.x0 + i * dx)) / dx
+
+    def projected(xi):
+        hat = np.maximum(0.0, 1.0 - np.abs(xi + s - knots) / dx)
+        return float(np.sum(jumps * hat)) / dx
+
+    return ((1.0 - w) * projected(grid.x0 + i * dx)
+            + w * projected(grid.x0 + (i + 1) * dx))
+
+
 def naive_curve_forcing(car, cfg, grid, v, xc):
     """The curve's generalized forces on one car with its centre at ``xc`` (limenv.sim.curve's
     definition, f = -M A - K T - C T', evaluated independently): T the offsets of the
     bodies' track frames from the car centre's frame by quadrature of the curvature
     (``_frame_offset``), T' by central differences in ``xc``, A the frames' accelerations
-    with gravity in the canted plane and the frames' roll acceleration at the ramp ends."""
+    with gravity in the canted plane and the frames' roll acceleration at the ramp ends
+    (``_roll_impulses``)."""
     a, b0, g = grid.alignment, grid.half_spacing, car.gravity
     coords = _twin_coordinates(car, cfg, grid.wheel_radius)
 
@@ -193,11 +216,7 @@ def naive_curve_forcing(car, cfg, grid, v, xc):
     A = np.zeros(len(coords))
     for i, (motion, x, z, y) in enumerate(coords):
         xb = xc + x
-        # the frame's roll acceleration V^2 phi'': an impulse at each end of a cant ramp,
-        # here the change of the roll slope phi' across the table's cell dx around xb
-        # (a box of the impulse's area, centred on the ramp end)
-        roll_acc = -v * v * (a.cant_slope(xb + grid.dx / 2)
-                             - a.cant_slope(xb - grid.dx / 2)) / (2 * b0 * grid.dx)
+        roll_acc = v * v * _roll_impulses(grid, xc, x)
         if motion == "y":
             A[i] = v * v * a.curvature(xb) - g * a.cant_at(xb) / (2 * b0) - z * roll_acc
         elif motion == "roll":

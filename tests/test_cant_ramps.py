@@ -152,3 +152,22 @@ def test_relative_response_plus_frame_equals_absolute_twin(kmh, monkeypatch):
     u_old, _ = _relative(car, v, x0, t_end, t)
     old = np.abs(u_old + frame - U).max(axis=0) / scale
     assert np.all(old > 0.5), old
+
+
+def test_kernel_equals_dense_twin_at_a_ramp_end():
+    """Two cars on a rough straight track whose cant starts to rise (100 mm over 20 m) where
+    the front car's centre passes, 140 steps into the 300: the kernel (the curve's table, the
+    ramp end's impulse as the second difference of phi over the 0.1 m grid, interpolated)
+    and the dense twin (each kink of the cant an impulse, projected on the hat functions of
+    the same grid) agree to 3e-6 relative (measured 1.2e-6 on the deck: the other terms'
+    linear interpolation over the cells in which the bodies pass the ramp end, as on the
+    transition); with the forcing as it was, without the roll acceleration, 6e-3. The car
+    body has rolled on its suspension."""
+    from test_sim_kernel import _against_dense_twin
+
+    al = Alignment(np.array([-200.0, -6.5, 13.5, 300.0]), np.zeros(4),
+                   np.array([0.0, 0.0, 0.1, 0.1]))
+    out, b = _against_dense_twin("rigid", {}, lambda out, b, twin: None, rel=3e-6,
+                                 alignment=al)
+    names = list(b.car.dof_names)
+    assert abs(b.state.u[0, 0, names.index("car body roll")]) > 1e-5
