@@ -159,15 +159,22 @@ def test_kernel_equals_dense_twin_at_a_ramp_end():
     the front car's centre passes, 140 steps into the 300: the kernel (the curve's table, the
     ramp end's impulse as the second difference of phi over the 0.1 m grid, interpolated)
     and the dense twin (each kink of the cant an impulse, projected on the hat functions of
-    the same grid) agree to 3e-6 relative (measured 1.2e-6 on the deck: the other terms'
-    linear interpolation over the cells in which the bodies pass the ramp end, as on the
-    transition); with the forcing as it was, without the roll acceleration, 6e-3. The car
-    body has rolled on its suspension."""
+    the same grid) agree on the deck to 3e-6 relative (measured 1.2e-6; 6e-3 with the
+    forcing as it was, without the roll acceleration) and on the cars to 5e-4 (measured
+    3.1e-4; 1.6 without it). The cars' figure is set by the bogies' roll, which differs by as
+    much with the roll acceleration left out of both: a gap of the rigid contact on a cant
+    ramp outside this term, hidden on the transition by the larger versine motions."""
     from test_sim_kernel import _against_dense_twin
+
+    worst = {"diff": 0.0, "scale": 0.0}
+
+    def deck(out, b, twin):
+        worst["diff"] = max(worst["diff"], np.abs(b.state.q[0] - twin.q).max())
+        worst["scale"] = max(worst["scale"], np.abs(twin.q).max())
 
     al = Alignment(np.array([-200.0, -6.5, 13.5, 300.0]), np.zeros(4),
                    np.array([0.0, 0.0, 0.1, 0.1]))
-    out, b = _against_dense_twin("rigid", {}, lambda out, b, twin: None, rel=3e-6,
-                                 alignment=al)
+    out, b = _against_dense_twin("rigid", {}, deck, rel=5e-4, alignment=al)
+    assert worst["diff"] < 3e-6 * worst["scale"]
     names = list(b.car.dof_names)
-    assert abs(b.state.u[0, 0, names.index("car body roll")]) > 1e-5
+    assert abs(b.state.u[0, 0, names.index("car body roll")]) > 1e-3
