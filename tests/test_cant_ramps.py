@@ -162,8 +162,9 @@ def test_kernel_equals_dense_twin_at_a_ramp_end():
     the same grid) agree on the deck to 3e-6 relative (measured 1.2e-6; 6e-3 with the
     forcing as it was, without the roll acceleration) and on the cars to 5e-4 (measured
     3.1e-4; 1.6 without it). The cars' figure is set by the bogies' roll, which differs by as
-    much with the roll acceleration left out of both: a gap of the rigid contact on a cant
-    ramp outside this term, hidden on the transition by the larger versine motions."""
+    much with the roll acceleration left out of both: a gap of the cant ramp's other terms
+    (it grows on a finer table, 2.2e-5 at 0.05 m), hidden on the transition by the larger
+    versine motions."""
     from test_sim_kernel import _against_dense_twin
 
     worst = {"diff": 0.0, "scale": 0.0}
