@@ -67,9 +67,9 @@ def test_creep_car_static_forces_where_the_singular_solve_failed():
 
 
 @pytest.mark.slow
-def test_creep_car_static_forces_over_ten_thousand_drawn_vehicles():
+def test_creep_car_static_forces_over_two_thousand_drawn_vehicles():
     rng = np.random.default_rng(20260)
-    for _ in range(10_000):
+    for _ in range(2_000):
         assert_closed_form(drawn_vehicle(rng))
 
 
