@@ -1,14 +1,14 @@
-"""Figure: the resonance speeds of a 30-span viaduct against Yang and Yau's closed form.
+"""Figure: the resonance speeds of a viaduct against Yang and Yau's closed form.
 
 ``python docs/viaduct_resonance.py [--points 41] [--out docs/viaduct_resonance.png]``
 
 A speed scan of a train of ten paper cars (d = 18.37 m, tare, rigid contact, perfect track) over
-30 simply supported spans of per-span modal groups (``modal_basis='span'``, the first
+8 simply supported spans of per-span modal groups (``modal_basis='span'``, the first
 vertical and lateral modes, 3.16 and 3.05 Hz). The span is two car lengths, 36.74 m
 instead of the paper's 29.9 m: Yang and Yau's cancellation factor ``|cos(pi k L / d)|`` is
 then 1 at every resonance ``v_k = f1 d / k`` (at 29.9 m it is 0.39 for k = 1, whose peak
 the cancellation at 227 km/h would bend). The largest vertical midspan acceleration of
-span 28 per speed, the peaks located by ``limenv.bridge.resonance.peak_speed``, the
+span 7 per speed (the spans' groups are independent: span 28 of 30 gives the same peaks), the peaks located by ``limenv.bridge.resonance.peak_speed``, the
 resonance speeds of k = 1, 2, 3 (70, 105, 209 km/h) marked. Also writes the numbers to
 ``logs/viaduct_resonance.json``.
 """
@@ -29,8 +29,8 @@ CAR_LENGTH = 18.37  # m, the paper car (limenv.vehicle)
 
 
 def viaduct() -> BridgeConfig:
-    return BridgeConfig(n_spans=30, span_length=2 * CAR_LENGTH, modal_basis="span", n_modes=3,
-                        monitor_spans=(28,))
+    return BridgeConfig(n_spans=8, span_length=2 * CAR_LENGTH, modal_basis="span", n_modes=3,
+                        monitor_spans=(7,))
 
 
 def main(argv=None) -> int:
@@ -52,7 +52,7 @@ def main(argv=None) -> int:
         near = np.abs(speeds / v - 1.0) <= 0.12
         found[k] = peak_speed(speeds[near], acc[near])
     fig, ax = plt.subplots(figsize=(7, 3.6))
-    ax.plot(speeds, acc, "o-", ms=3, label="30-span viaduct, span 28, 10 cars")
+    ax.plot(speeds, acc, "o-", ms=3, label="8-span viaduct, span 7, 10 cars")
     for k, v in enumerate(v_k, start=1):
         ax.axvline(v, color="0.6", ls="--", lw=0.8)
         ax.text(v, acc.max() * 1.02, f"k={k}", ha="center", fontsize=8)
