@@ -15,6 +15,8 @@ coordinates sit at the centres of gravity along principal axes.
 
 from __future__ import annotations
 
+import functools
+
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -148,11 +150,26 @@ def _translation_rows(body: RigidBody, n_coords: int) -> np.ndarray:
     return body.point_rows((0.0, 0.0, 0.0), n_coords)
 
 
-def _double_cross(n: np.ndarray, p: np.ndarray) -> np.ndarray:
-    """A with A[i, j] = n . (e_i x (e_j x p)): n . (u x (v x p)) = u^T A v."""
+@functools.lru_cache(maxsize=4096)
+def _double_cross(n: tuple, p: tuple) -> np.ndarray:
+    """A with A[i, j] = n . (e_i x (e_j x p)): n . (u x (v x p)) = u^T A v (read-only; a
+    spring's geometry repeats over the vehicles drawn, so it is kept per (n, p))."""
     e = np.eye(3)
-    return np.array([[n @ np.cross(e[i], np.cross(e[j], p)) for j in range(3)]
-                     for i in range(3)])
+    n, p = np.array(n), np.array(p)
+    A = np.array([[n @ np.cross(e[i], np.cross(e[j], p)) for j in range(3)]
+                  for i in range(3)])
+    A.flags.writeable = False
+    return A
+
+
+@functools.lru_cache(maxsize=1024)
+def _single_cross(n: tuple) -> np.ndarray:
+    """X with X[i, j] = n . (e_i x e_j) (read-only, kept per n)."""
+    e = np.eye(3)
+    n = np.array(n)
+    X = np.array([[n @ np.cross(e[i], e[j]) for j in range(3)] for i in range(3)])
+    X.flags.writeable = False
+    return X
 
 
 def preload_stiffness(springs: Sequence[SpringDamper], tensions, n_coords: int) -> np.ndarray:
@@ -190,18 +207,17 @@ def preload_stiffness(springs: Sequence[SpringDamper], tensions, n_coords: int) 
         raise ValueError(f"tensions must have shape ({len(springs)},), got {tensions.shape}")
     n_coords = v.integer("n_coords", n_coords, 1)
     K = np.zeros((n_coords, n_coords))
-    e = np.eye(3)
     for spring, T in zip(springs, tensions, strict=True):
         if T == 0.0:
             continue
-        n = np.asarray(spring.direction, dtype=float)
-        pa = np.asarray(spring.point_a, dtype=float)
-        pb = np.asarray(spring.point_b, dtype=float)
+        n = tuple(float(c) for c in spring.direction)
+        pa = tuple(float(c) for c in spring.point_a)
+        pb = tuple(float(c) for c in spring.point_b)
         Ra = _rotation_rows(spring.body_a, n_coords)
         Rb = _rotation_rows(spring.body_b, n_coords)
         dC = _translation_rows(spring.body_a, n_coords) - _translation_rows(spring.body_b,
                                                                             n_coords)
-        X = np.array([[n @ np.cross(e[i], e[j]) for j in range(3)] for i in range(3)])
+        X = _single_cross(n)
         P1 = Ra.T @ _double_cross(n, pa) @ Ra
         P2 = Rb.T @ _double_cross(n, pb) @ Rb
         P3 = Rb.T @ _double_cross(n, pa) @ Ra
