@@ -46,6 +46,9 @@ TASK_GAINS = {
     "service": {"skyhook": {"c_vertical": 30.0e3, "c_lateral": 20.0e3},
                 "gap_pd": {"kp": 0.0, "kd": 0.0}},
 }
+# the curve task has the service task's sensors, delay and actuators: its gains (not
+# searched on the curve itself)
+TASK_GAINS["curve"] = {name: dict(g) for name, g in TASK_GAINS["service"].items()}
 
 
 def task_gains(task: str | None, name: str) -> dict:
