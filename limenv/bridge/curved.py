@@ -24,6 +24,19 @@ from limenv.bridge.fem import BeamProperties, FrameAssembler
 from limenv.bridge.plan import curvature, girder_points
 
 
+def span_bearings(fa: FrameAssembler, nodes, span: int, pier_tops: dict) -> None:
+    """The bearings of span ``span`` (girder ``nodes``; supports ``span`` and ``span + 1``,
+    on a pier top of ``pier_tops`` or an abutment): fixed at the span start, sliding along
+    the girder at its end; torsion restrained, bending rotations free (docs/MODEL.md). In
+    the nodes' own frames where they have one."""
+    for end, support, fixed in ((nodes[0], span, True), (nodes[-1], span + 1, False)):
+        dofs = [0, 1, 2, 3] if fixed else [1, 2, 3]
+        if support in pier_tops:
+            fa.rigid_link(end, pier_tops[support], dofs)
+        else:
+            fa.fix(end, dofs)
+
+
 @dataclass(frozen=True)
 class CurvedLayout:
     """What ``curved_frame`` adds to the assembler, for the model's bases."""
@@ -68,13 +81,7 @@ def curved_frame(fa: FrameAssembler, cfg: BridgeConfig, girder: BeamProperties,
             fa.add_element(a, b, girder, ref=(-d[1], d[0], 0.0))  # y: the chord's left normal
             stretch.append(float(np.linalg.norm(d)) / le)
         girder_nodes.append(nodes)
-        # bearings as on the straight girder, in the nodal frames (docs/MODEL.md)
-        for end, support, fixed in ((nodes[0], s, True), (nodes[-1], s + 1, False)):
-            dofs = [0, 1, 2, 3] if fixed else [1, 2, 3]
-            if support in pier_tops:
-                fa.rigid_link(end, pier_tops[support], dofs)
-            else:
-                fa.fix(end, dofs)
+        span_bearings(fa, nodes, s, pier_tops)  # in the nodal frames
     node_stretch = np.array([[1.0 + e * curvature(knots, stations[k]) for k in
                               range(s * n_e, (s + 1) * n_e + 1)] for s in range(n_spans)])
     return CurvedLayout(girder_nodes, pier_nodes, np.array(stretch), node_stretch)

@@ -29,7 +29,7 @@ import scipy.sparse
 from limenv._blas import single_threaded_blas
 from limenv.bridge import cache as disk
 from limenv.bridge.config import BridgeConfig
-from limenv.bridge.curved import curved_frame
+from limenv.bridge.curved import curved_frame, span_bearings
 from limenv.bridge.fem import BeamProperties, FrameAssembler
 from limenv.bridge.plan import is_curved
 from limenv.bridge.section import SectionProperties, box_girder_properties, pier_properties
@@ -319,14 +319,7 @@ def _assemble(cfg: BridgeConfig, sec: SectionProperties, E: float, pier_width: f
         for a, b in zip(nodes[:-1], nodes[1:], strict=True):
             fa.add_element(a, b, girder)
         girder_nodes.append(nodes)
-        # bearings: fixed at the span start, sliding at its end; torsion restrained,
-        # bending rotations free (docs/MODEL.md)
-        for end, support, fixed in ((nodes[0], s, True), (nodes[-1], s + 1, False)):
-            dofs = [0, 1, 2, 3] if fixed else [1, 2, 3]
-            if support in pier_tops:
-                fa.rigid_link(end, pier_tops[support], dofs)
-            else:
-                fa.fix(end, dofs)
+        span_bearings(fa, nodes, s, pier_tops)
     return _frame_of(fa, girder_nodes, pier_nodes, le)
 
 
