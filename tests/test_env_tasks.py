@@ -7,7 +7,7 @@ import pytest
 import limenv  # noqa: F401
 from limenv.env import EnvConfig, LimBridgeVectorEnv
 from limenv.env.sensing import DATASHEET_NOISE
-from limenv.env.tasks import PENDING, TASKS, get_task
+from limenv.env.tasks import PENDING, get_task
 
 ID = "LimBridge-v0"
 # the first round's training scenario (agents/hyperparams/ppo.yml), written out

@@ -16,7 +16,6 @@ coordinates sit at the centres of gravity along principal axes.
 from __future__ import annotations
 
 import functools
-
 from collections.abc import Sequence
 from dataclasses import dataclass
 
