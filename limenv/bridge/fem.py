@@ -210,16 +210,13 @@ class FrameAssembler:
             d = self.coords[b] - self.coords[a]
             if a in self.frames or b in self.frames:
                 k, m = self._framed_element(a, b, props, ref, d)
-                idx = np.r_[6 * a:6 * a + 6, 6 * b:6 * b + 6]
-                K[np.ix_(idx, idx)] += k
-                M[np.ix_(idx, idx)] += m
-                continue
-            key = (props, *np.round(d, 12), *ref)
-            if key not in cache:
-                T = np.kron(np.eye(4), rotation(d, ref))
-                k, m = element_matrices(props, float(np.linalg.norm(d)))
-                cache[key] = (T.T @ k @ T, T.T @ m @ T)
-            k, m = cache[key]
+            else:
+                key = (props, *np.round(d, 12), *ref)
+                if key not in cache:
+                    T = np.kron(np.eye(4), rotation(d, ref))
+                    k, m = element_matrices(props, float(np.linalg.norm(d)))
+                    cache[key] = (T.T @ k @ T, T.T @ m @ T)
+                k, m = cache[key]
             idx = np.r_[6 * a:6 * a + 6, 6 * b:6 * b + 6]
             K[np.ix_(idx, idx)] += k
             M[np.ix_(idx, idx)] += m

@@ -21,8 +21,8 @@ import math
 import numpy as np
 
 from limenv import validation as v
+from limenv.track.alignment import MAX_CURVATURE as MAX_PLAN_CURVATURE  # the tightest track
 
-MAX_PLAN_CURVATURE = 1.0 / 50.0  # [1/m]: the track's tightest curve (limenv.track.alignment)
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(8)
 
 

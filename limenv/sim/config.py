@@ -10,6 +10,7 @@ import numpy as np
 
 from limenv import validation as v
 from limenv.bridge import BridgeConfig
+from limenv.bridge.plan import is_curved
 from limenv.bridge.source import resolve_bridge
 from limenv.track import MeasuredProfile
 from limenv.track.alignment import MAX_CANT, MIN_RADIUS, Alignment, resolve_alignment, single_curve
@@ -367,7 +368,7 @@ class Scenario:
                                                        strict=True) if 0.0 < x < length]
         knots = ((0.0, float(alignment.curvature(0.0))), *inner,
                  (length, float(alignment.curvature(length))))
-        if not any(k != 0.0 for _, k in knots):
+        if not is_curved(knots):
             return bridge
         return replace(bridge, plan_curvature=knots)
 

@@ -214,14 +214,22 @@ def gravity_stiffness(asm: Assembly, springs, n_free: int, load_u: np.ndarray,
     carries W theta, and rolls further on its suspension (the -W h terms). ``free_modes``:
     the motions without static stiffness (``_static_displacement``), which strain no spring.
     """
-    u_static = _static_displacement(asm, n_free, load_u, free_modes)
-    q_static = np.zeros(asm.K.shape[0])
-    q_static[:n_free] = u_static
     n = asm.K.shape[0]
-    tensions = [s.stiffness * float(s.row(n) @ q_static) for s in springs]
+    tensions = static_tensions(asm, springs, n_free, load_u, free_modes)
     elements = list(springs) + [e for e, _ in extra]
     tensions += [t for _, t in extra]
     return preload_stiffness(elements, tensions, n)
+
+
+def static_tensions(asm: Assembly, springs, n_free: int, load_u: np.ndarray,
+                    free_modes: np.ndarray | None = None) -> list[float]:
+    """Static tensions [N] of ``springs`` (negative in compression) in the car's equilibrium
+    on a rigid, perfect track under the loads ``load_u`` on the free DOF
+    (``_static_displacement``)."""
+    n = asm.K.shape[0]
+    q_static = np.zeros(n)
+    q_static[:n_free] = _static_displacement(asm, n_free, load_u, free_modes)
+    return [s.stiffness * float(s.row(n) @ q_static) for s in springs]
 
 
 def _lim_car_bodies(cfg: VehicleConfig, load: str):

@@ -43,10 +43,10 @@ from limenv.vehicle.car import (
     _lim_car_bodies,
     _lim_car_springs,
     _longitudinal_springs,
-    _static_displacement,
     build_car,
     check_flag,
     lim_attraction,
+    static_tensions,
 )
 from limenv.vehicle.config import VehicleConfig
 from limenv.vehicle.guidance import (
@@ -121,9 +121,7 @@ def _suspension_tensions(cfg: VehicleConfig, load: str) -> list[float]:
         load_u[rb.coords[3]] -= rb.mass * cfg.gravity
     for bogie in bogies:
         load_u[bogie.coords[3]] -= cfg.lim.design_force
-    q = np.zeros(n)
-    q[:n_free] = _static_displacement(asm, n_free, load_u)
-    return [s.stiffness * float(s.row(n) @ q) for s in springs]
+    return static_tensions(asm, springs, n_free, load_u)
 
 
 def _gravity_stiffness(cfg: VehicleConfig, load: str, springs, bogies, n: int) -> np.ndarray:
