@@ -22,6 +22,7 @@ import math
 
 import numpy as np
 
+from agents.curving import QuasiStaticLateral, body_sensor_offsets
 from limenv.env.observation import ACC_CARBODY, GAP, RATE_CARBODY
 
 # Gains chosen by agents/tune.py on the default physics (agents/README.md "Gain
@@ -135,11 +136,14 @@ class VelocityEstimator:
     above the corner ``f_c`` (phase error atan(f_c / f), 11 deg at the 1 Hz body modes for
     0.2 Hz) whose gain stays bounded below it, so offsets and drift do not accumulate.
     Per car: vertical above the front, rear bogie; lateral (CG height) above the front,
-    rear bogie [m/s].
+    rear bogie [m/s]. With ``curve`` (``agents.curving.QuasiStaticLateral`` at the lateral
+    sensors, (front, rear) per car) the curve's quasi-static lateral acceleration is taken
+    off the lateral readings first.
     """
 
     def __init__(self, labels: tuple[str, ...], n_cars: int, dt: float,
-                 corner_hz: float = ESTIMATOR_CORNER_HZ):
+                 corner_hz: float = ESTIMATOR_CORNER_HZ,
+                 curve: QuasiStaticLateral | None = None):
         names = ("body vertical acc front", "body vertical acc rear",
                  "body lateral acc front", "body lateral acc rear")
         self.index = np.array([_index(labels, f"car {c} {n}") for c in range(n_cars)
@@ -147,10 +151,17 @@ class VelocityEstimator:
         self.dt = float(dt)
         self.alpha = math.exp(-2.0 * math.pi * corner_hz * dt)
         self.width = self.index.size
+        if curve is not None and curve.offsets.size != 2 * n_cars:
+            raise ValueError(f"curve must hold 2 sensor stations per car ({2 * n_cars}), got "
+                             f"{curve.offsets.size}")
+        self.curve = curve
+        self.lateral = np.array([4 * c + 2 + j for c in range(n_cars) for j in range(2)])
 
     def update(self, obs: np.ndarray, velocity: np.ndarray) -> np.ndarray:
         """New velocity estimates (n, width) [m/s] from observations (n, m)."""
         acc = obs[:, self.index] * ACC_CARBODY
+        if self.curve is not None:
+            acc[:, self.lateral] -= self.curve.acceleration(obs)
         return self.alpha * velocity + self.dt * acc
 
 
@@ -162,7 +173,11 @@ class Skyhook(Controller):
     (``v_z + y roll_rate``), lateral ``h1`` below the car-body CG (``v_y + h1 roll_rate``:
     a point at height h moves laterally by -h roll). ``v_z``, ``v_y`` above each bogie
     come from ``VelocityEstimator``; the roll rate is observed directly. Motor actions
-    (``control="both"``) stay 0.
+    (``control="both"``) stay 0. On a curve ``for_env`` makes it curve-aware (``curve``,
+    the params of ``agents.curving.QuasiStaticLateral``): the estimator takes the curve's
+    quasi-static lateral acceleration off the lateral readings, so the actuators damp the
+    car body's motion about its path through the curve instead of pushing against the
+    curve itself (``curve_aware=False``: the plain skyhook).
     """
 
     def __init__(self, labels: tuple[str, ...], n_cars: int, n_action: int, ctrl_dt: float,
@@ -170,9 +185,10 @@ class Skyhook(Controller):
                  secondary_half_spacing: float, h1: float,
                  c_vertical: float = SKYHOOK_VERTICAL_GAIN,
                  c_lateral: float = SKYHOOK_LATERAL_GAIN,
-                 corner_hz: float = ESTIMATOR_CORNER_HZ):
+                 corner_hz: float = ESTIMATOR_CORNER_HZ, curve: dict | None = None):
         labels = tuple(labels)
-        self.estimator = VelocityEstimator(labels, n_cars, ctrl_dt, corner_hz)
+        quasi_static = QuasiStaticLateral(**curve) if curve is not None else None
+        self.estimator = VelocityEstimator(labels, n_cars, ctrl_dt, corner_hz, quasi_static)
         self.roll = np.array([_index(labels, f"car {c} body roll rate") for c in range(n_cars)])
         if n_action < 6 * n_cars:
             raise ValueError("Skyhook needs the suspension actuators (control 'suspension' "
@@ -191,17 +207,27 @@ class Skyhook(Controller):
                        "max_lateral_force": self.f_lateral, "secondary_half_spacing": self.b,
                        "h1": self.h1, "c_vertical": self.c_vertical,
                        "c_lateral": self.c_lateral, "corner_hz": corner_hz}
+        if curve is not None:  # the key only when used: earlier runs' params rebuild as saved
+            self.params["curve"] = quasi_static.params
         """Constructor arguments (JSON-able): ``Skyhook(**params)`` rebuilds it."""
 
     @classmethod
-    def for_env(cls, env, **gains) -> Skyhook:
+    def for_env(cls, env, curve_aware: bool = True, **gains) -> Skyhook:
+        """The skyhook of ``env`` with ``gains`` (``c_vertical``, ``c_lateral``,
+        ``corner_hz``); on a curved alignment curve-aware unless ``curve_aware=False``."""
         cfg, labels = _env_parts(env)
         if not cfg.controls_suspension:
             raise ValueError(f"Skyhook needs control 'suspension' or 'both', got {cfg.control!r}")
         veh = cfg.scenario.vehicle
-        return cls(labels, cfg.scenario.n_cars, _n_action(env), cfg.ctrl_dt,
+        n_cars = cfg.scenario.n_cars
+        curve = None
+        if curve_aware:
+            offsets = body_sensor_offsets(veh, n_cars).reshape(-1)
+            model = QuasiStaticLateral.for_env(cfg, labels, offsets)
+            curve = model.params if model is not None else None
+        return cls(labels, n_cars, _n_action(env), cfg.ctrl_dt,
                    cfg.max_vertical_force, cfg.max_lateral_force, veh.secondary_half_spacing,
-                   veh.h1, **gains)
+                   veh.h1, curve=curve, **gains)
 
     def step(self, obs, state):
         v = self.estimator.update(obs, state)
