@@ -177,7 +177,10 @@ class Skyhook(Controller):
     the params of ``agents.curving.QuasiStaticLateral``): the estimator takes the curve's
     quasi-static lateral acceleration off the lateral readings, so the actuators damp the
     car body's motion about its path through the curve instead of pushing against the
-    curve itself (``curve_aware=False``: the plain skyhook).
+    curve itself (``curve_aware=False``: the plain skyhook). ``curving_gain`` ``g_c`` [N m]
+    adds on a curve the lateral force ``g_c kappa`` on each bogie towards the curve's centre
+    (``kappa`` the curvature at the bogie; the car body takes the reaction outwards), which
+    relieves the leading outer wheel's flange (``agents.curving``).
     """
 
     def __init__(self, labels: tuple[str, ...], n_cars: int, n_action: int, ctrl_dt: float,
@@ -185,9 +188,17 @@ class Skyhook(Controller):
                  secondary_half_spacing: float, h1: float,
                  c_vertical: float = SKYHOOK_VERTICAL_GAIN,
                  c_lateral: float = SKYHOOK_LATERAL_GAIN,
-                 corner_hz: float = ESTIMATOR_CORNER_HZ, curve: dict | None = None):
+                 corner_hz: float = ESTIMATOR_CORNER_HZ, curve: dict | None = None,
+                 curving_gain: float = 0.0):
         labels = tuple(labels)
         quasi_static = QuasiStaticLateral(**curve) if curve is not None else None
+        if not (math.isfinite(curving_gain) and curving_gain >= 0.0):
+            raise ValueError(f"curving_gain must be a finite number >= 0 N m, got "
+                             f"{curving_gain!r}")
+        if curving_gain and quasi_static is None:
+            raise ValueError("curving_gain needs the curve (curve=..., built by for_env on a "
+                             "curved alignment)")
+        self.curving_gain = float(curving_gain)
         self.estimator = VelocityEstimator(labels, n_cars, ctrl_dt, corner_hz, quasi_static)
         self.roll = np.array([_index(labels, f"car {c} body roll rate") for c in range(n_cars)])
         if n_action < 6 * n_cars:
@@ -207,8 +218,10 @@ class Skyhook(Controller):
                        "max_lateral_force": self.f_lateral, "secondary_half_spacing": self.b,
                        "h1": self.h1, "c_vertical": self.c_vertical,
                        "c_lateral": self.c_lateral, "corner_hz": corner_hz}
-        if curve is not None:  # the key only when used: earlier runs' params rebuild as saved
+        if curve is not None:  # the keys only when used: earlier runs' params rebuild as saved
             self.params["curve"] = quasi_static.params
+        if self.curving_gain:
+            self.params["curving_gain"] = self.curving_gain
         """Constructor arguments (JSON-able): ``Skyhook(**params)`` rebuilds it."""
 
     @classmethod
@@ -242,6 +255,14 @@ class Skyhook(Controller):
                 action[:, k] = -self.c_vertical * (vz + self.b * roll_rate) / self.f_vertical
                 action[:, k + 1] = -self.c_vertical * (vz - self.b * roll_rate) / self.f_vertical
                 action[:, k + 2] = -self.c_lateral * (vy + self.h1 * roll_rate) / self.f_lateral
+        if self.curving_gain:
+            # towards the centre on the bogie: +y for kappa > 0, and a positive action
+            # pushes the bogie to -y
+            kappa = self.estimator.curve.curvature(obs)
+            for c in range(self.n_cars):
+                for j in range(2):
+                    action[:, 6 * c + 3 * j + 2] -= (self.curving_gain * kappa[:, 2 * c + j]
+                                                     / self.f_lateral)
         return action, v
 
 

@@ -13,6 +13,13 @@ alignment is known to the vehicle (line data, read with the train's position and
 both in the observation), so a curve-aware controller subtracts ``a_nc`` at each sensor's
 station before its estimator: ``QuasiStaticLateral``.
 
+The same line data give the curvature under each bogie, which sets the guidance force the
+leading wheelset's flange has to supply (the bogie's yaw equilibrium in the curve, nearly
+independent of speed). A lateral force pushing the bogie towards the curve's centre takes
+part of it, and relieves the outer wheel's flange and Q/P; its reaction pushes the car body
+outwards, where the secondary springs hold it. ``Skyhook``'s ``curving_gain`` adds that
+force in proportion to the curvature.
+
 What stays in the reading is the body's own motion relative to the track, including its
 quasi-static roll on the suspension (``g phi_b``, a few per cent of ``a_nc``), which the
 estimators' leaky integration bounds.
@@ -86,6 +93,10 @@ class QuasiStaticLateral:
         """The sensors' stations (n, k) [m] for observations (n, m)."""
         front = obs[:, self.position_index] * self.position_scale
         return front[:, None] + self.offsets[None, :]
+
+    def curvature(self, obs: np.ndarray) -> np.ndarray:
+        """The track's curvature (n, k) [1/m] at the sensors for observations (n, m)."""
+        return np.interp(self.stations(obs), self.x, self.kappa)
 
     def acceleration(self, obs: np.ndarray) -> np.ndarray:
         """``a_nc`` (n, k) [m/s^2] at the sensors for observations (n, m)."""

@@ -72,7 +72,13 @@ SERVICE_GRIDS = {"c_vertical": (0.0, 15e3, 30e3, 45e3, 60e3, 80e3, 100e3, 120e3,
                 "c_lateral": (0.0, 20e3, 40e3, 60e3, 80e3, 120e3, 160e3, 240e3, 320e3,
                               480e3),
                 "kd": (0.0, 0.25, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0)}
-TASK_GRIDS = {"service": SERVICE_GRIDS}  # the nominal task keeps the first round's grids
+# the nominal task keeps the first round's grids; the curve task has the service task's
+# sensors, delay and actuators
+TASK_GRIDS = {"service": SERVICE_GRIDS, "curve": SERVICE_GRIDS}
+CURVING_GAINS = (0.0, 1e5, 1.5e5, 2e5, 2.5e5, 3e5, 4e5, 6e5)  # skyhook curving_gain [N m]
+# per task: stages searched after the controller's own (the curve task: the skyhook's
+# curving force, zero on straight track)
+TASK_STAGES = {"curve": {"skyhook": (("curving_gain", CURVING_GAINS),)}}
 # the task searches start every gain off but the first searched one (the first round's gap
 # PD search started at its rate gain 2 s/m, which no service passage admits)
 TASK_START = {"gap_pd": {"kd": 0.0}}
@@ -194,6 +200,7 @@ def task_search(task: str, controller: str = "skyhook", env_kwargs: dict | None 
     control, start, stages = SEARCHES[controller]
     grids = TASK_GRIDS.get(task, {})
     stages = tuple((gain, grids.get(gain, grid)) for gain, grid in stages)
+    stages += TASK_STAGES.get(task, {}).get(controller, ())
     return search({"task": task, **(env_kwargs or {})}, controller, t.tune_seeds,
                   t.tune_speeds, t.tune_loads, workers, gain_margin=1.0,
                   admissibility=True, stages=stages, start=TASK_START.get(controller))
