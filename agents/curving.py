@@ -107,10 +107,16 @@ class QuasiStaticLateral:
         return speed[:, None] ** 2 * kappa - self.gravity * cant / (2.0 * self.b0)
 
 
-def body_sensor_offsets(vehicle, n_cars: int) -> np.ndarray:
-    """Stations of the car-body accelerometers above the front and rear bogie of each car
-    from the train's front axle [m], (n_cars, 2): the car centres lie one car length
+def car_offsets(vehicle, n_cars: int, along) -> np.ndarray:
+    """Stations of the points ``along`` [m] from each car's centre (positive forward) from
+    the train's front axle [m], (n_cars, len(along)): the car centres lie one car length
     apart behind the front axle's car centre."""
     front = float(vehicle.axle_offsets()[0])
     centre = -front - float(vehicle.length) * np.arange(n_cars)
-    return centre[:, None] + np.asarray(vehicle.bogie_offsets())[None, :]
+    return centre[:, None] + np.asarray(along, dtype=float)[None, :]
+
+
+def body_sensor_offsets(vehicle, n_cars: int) -> np.ndarray:
+    """Stations of the car-body accelerometers above the front and rear bogie of each car
+    from the train's front axle [m], (n_cars, 2)."""
+    return car_offsets(vehicle, n_cars, vehicle.bogie_offsets())

@@ -50,6 +50,7 @@ import numpy as np
 from scipy.linalg import solve_discrete_are
 
 from agents.controllers import Controller, _env_parts, _n_action
+from agents.curving import QuasiStaticLateral, car_offsets
 from agents.linear_model import N_DOF, BridgeInterface, CarLinearModel, zoh_cost
 
 TRACK_RATE_CORNER_HZ = 2.0  # forgetting of the track velocity in the bridge feedforward [Hz]
@@ -205,6 +206,31 @@ class _LinearController(Controller):
         # forward over the delay with the actions sent since (the last delay + 1 kept)
         self.delay = int(cfg.sensor_delay)
         self.state_width = self.n_cars * self.nz + (self.delay + 1) * n_action
+        self._curve_model(cfg, cx)
+
+    def _curve_model(self, cfg, cx: np.ndarray) -> None:
+        """On a curve, the quasi-static state the curve holds each car in: the inertial force
+        ``-m a_nc`` of the car body and the bogies at their stations (``agents.curving``)
+        on the car's springs, ``u_qs = K^-1 f``. The filter and the gain then work on the
+        deviation from it (what a suspension can change), the observation with its
+        quasi-static part ``Cx x_qs`` taken off (which holds the lateral accelerometers'
+        ``a_nc``: the model's acceleration of the held deflection). None on straight
+        track."""
+        veh = cfg.scenario.vehicle
+        bodies = ("car body y", "front bogie y", "rear bogie y")
+        along = (0.0, *veh.bogie_offsets())
+        offsets = car_offsets(veh, self.n_cars, along).reshape(-1)
+        self.curve = QuasiStaticLateral.for_env(cfg, self.labels, offsets)
+        if self.curve is None:
+            return
+        car = self.model.car
+        X = np.zeros((self.nx, len(bodies)))
+        for j, name in enumerate(bodies):
+            d = car.dof_names.index(name)
+            f = np.zeros(N_DOF)
+            f[d] = -car.M[d, d]
+            X[:N_DOF, j] = np.linalg.solve(car.K, f)
+        self.curve_rows = cx @ X  # (observed entries, 3): per unit a_nc of each body
 
     def _observed(self, c: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]:
         """Observation indices of car ``c`` that see the state, with their rows (Cx, Da)."""
@@ -253,10 +279,13 @@ class _LinearController(Controller):
         new = np.empty_like(z)
         track = np.zeros_like(z)
         ff = np.zeros((n, self.n_cars, self.K.shape[0]))
+        a_nc = self.curve.acceleration(obs) if self.curve is not None else None
         for c in range(self.n_cars):
             drive, track[:, c], ff[:, c] = self._known(obs, c)
-            new[:, c] = self._correct(c, z[:, c], obs[:, self.index[c]], last[:, self.inputs[c]],
-                                      drive)
+            y = obs[:, self.index[c]]
+            if a_nc is not None:  # the deviation from the curve's quasi-static state
+                y = y - a_nc[:, 3 * c:3 * c + 3] @ self.curve_rows.T
+            new[:, c] = self._correct(c, z[:, c], y, last[:, self.inputs[c]], drive)
         now = new
         for j in range(1, self.delay + 1):  # carried over the delay
             now = now @ self.Az.T + np.stack([sent[:, j * m:(j + 1) * m][:, self.inputs[c]]

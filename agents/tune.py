@@ -200,10 +200,15 @@ def task_search(task: str, controller: str = "skyhook", env_kwargs: dict | None 
     control, start, stages = SEARCHES[controller]
     grids = TASK_GRIDS.get(task, {})
     stages = tuple((gain, grids.get(gain, grid)) for gain, grid in stages)
-    stages += TASK_STAGES.get(task, {}).get(controller, ())
+    extra = TASK_STAGES.get(task, {}).get(controller, ())
+    stages += extra
+    # the task's own stages start off too (their grids' first value), so that every row
+    # of the table names them
+    start = {**SEARCHES[controller][1], **TASK_START.get(controller, {}),
+             **{gain: grid[0] for gain, grid in extra}}
     return search({"task": task, **(env_kwargs or {})}, controller, t.tune_seeds,
                   t.tune_speeds, t.tune_loads, workers, gain_margin=1.0,
-                  admissibility=True, stages=stages, start=TASK_START.get(controller))
+                  admissibility=True, stages=stages, start=start)
 
 
 def search(env_kwargs: dict, controller: str = "skyhook", seeds=TUNE_SEEDS,

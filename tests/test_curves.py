@@ -267,3 +267,60 @@ def test_kernel_equals_dense_twin_on_a_transition(contact):
     out, b = _against_dense_twin(contact, {}, lambda out, b, twin: None,
                                  rel=1e-6, alignment=al)
     assert np.abs(b.state.u[0, 0, :3]).max() > 1e-4  # the curve moved the front car body
+
+
+@pytest.mark.parametrize("contact", ["rigid", "creep"])
+def test_strokes_are_the_suspension_deflection_on_a_curve(contact):
+    """The secondary strokes on the steady arc (R = 300 m, 60 mm cant, 60 km/h, as above)
+    are the suspension's deflection ``B_act^T (u + T)``, T the offsets of the bodies' track
+    frames from the car centre's, here from the dense twin's own quadrature of the
+    curvature (tests/naive.py ``_frame_offset``), to 1e-9 m. The bogies' frames lie the
+    versine s^2 / (2R) = 51.7 mm to the side of the car centre's, which the coordinates
+    alone differ by and a stroke sensor between bogie and car body does not see."""
+    from naive import _frame_offset
+
+    R, h, kmh = 300.0, 0.06, 60.0
+    res, sim = _steady(contact, R, h, kmh)
+    assert res.status == 0
+    car, cfg = sim.batch.car, sim.scenario.vehicle
+    names = list(car.dof_names)
+    u = sim.batch.state.u[0, 0]
+    xc = float(res["x_front"][-1]) + float(sim.batch.car_offsets[0])
+    al = sim.scenario.track_alignment
+    phi0 = -float(al.cant_at(xc)) / (2 * B0)
+    r0 = 0.365
+    T = np.zeros(len(names))
+    for i, name in enumerate(names):
+        body, motion = name.rsplit(" ", 1)
+        x = 0.0 if body == "car body" else (
+            cfg.bogie_offsets()[0 if body.startswith("front") else 1] if "bogie" in body
+            else cfg.axle_offsets()[int(body.split()[1])])
+        z = {"car body": r0 + cfg.h3 + cfg.h2 + cfg.h1}.get(
+            body, r0 + cfg.h3 if "bogie" in body else r0)
+        lateral, heading = _frame_offset(al, xc, xc + x)
+        dphi = -float(al.cant_at(xc + x)) / (2 * B0) - phi0
+        T[i] = {"y": lateral - z * dphi, "roll": dphi, "yaw": heading}.get(motion, 0.0)
+    stroke = res["stroke"][-1, 0]
+    np.testing.assert_allclose(stroke, car.actuator_B.T @ (u + T), rtol=0, atol=1e-9)
+    lateral = [a for a, nm in enumerate(car.actuator_names) if "lateral" in nm]
+    versine = cfg.bogie_half_spacing ** 2 / (2 * R)
+    assert versine == pytest.approx(0.0517, abs=1e-4)
+    coordinates_only = car.actuator_B.T @ u
+    assert np.abs(coordinates_only[lateral]).max() > 0.6 * versine  # what it was before
+
+
+def test_strokes_vanish_on_a_balanced_curve():
+    """At the speed its cant balances (a_nc = 0: 141 mm on R = 300 m at 60 km/h) the car
+    body sits on the chord between its bogies with no lateral load on its suspension: the
+    lateral strokes stay within 2 % of the bogies' 51.7 mm versine (the coordinates alone
+    differ by it)."""
+    R, kmh = 300.0, 60.0
+    h = 2 * B0 * (kmh / 3.6) ** 2 / (G * R)
+    res, sim = _steady("rigid", R, h, kmh)
+    assert res.status == 0
+    car, cfg = sim.batch.car, sim.scenario.vehicle
+    lateral = [a for a, nm in enumerate(car.actuator_names) if "lateral" in nm]
+    versine = cfg.bogie_half_spacing ** 2 / (2 * R)
+    stroke = res["stroke"][-1, 0][lateral]
+    assert np.abs(stroke).max() < 0.02 * versine
+    assert np.abs((car.actuator_B.T @ sim.batch.state.u[0, 0])[lateral]).max() > 0.9 * versine

@@ -332,7 +332,8 @@ def build_kernel_model(
     )
     obs_rows = shared.obs_rows
     if curve is None:
-        width = car0.n_free + car0.n_iface + len(car0.wheelset_offset) + obs_rows.shape[0]
+        width = (car0.n_free + car0.n_iface + len(car0.wheelset_offset) + obs_rows.shape[0]
+                 + car0.actuator_B.shape[1])
         tables = [np.zeros((2, width))] * len(cars)
     else:
         tables = [curve_table(car, cfg, curve, v, p["Khat_inv"], p["Q"], obs_rows)

@@ -141,11 +141,13 @@ def coordinate_frames(car, cfg, wheel_radius: float):
     return kind, station, height, side
 
 
-def curve_forcing(car, cfg, grid: CurveGrid, speed: float, xc: np.ndarray):
-    """Generalized forces ``f = -M A - K T - V C dT/dx`` (module docstring) of the curve at
-    the car-centre positions ``xc`` (k,): (k, n_free + n_iface), free coordinates first."""
+def frame_offsets(car, cfg, grid: CurveGrid, xc: np.ndarray):
+    """The offsets ``T`` of each coordinate's track frame from the car centre's frame and
+    their derivatives ``dT/dx`` (module docstring, item 2) at the car-centre positions
+    ``xc`` (k,): two (k, n_free + n_iface) arrays, free coordinates first. A coordinate's
+    physical displacement relative to the car centre's frame is ``u + T``: what a spring
+    or a stroke sensor between two bodies sees."""
     a = grid.alignment
-    g = car.gravity
     b0 = grid.half_spacing
     kind, station, height, side = coordinate_frames(car, cfg, grid.wheel_radius)
     xc = np.asarray(xc, dtype=float)[:, None]
@@ -158,7 +160,6 @@ def curve_forcing(car, cfg, grid: CurveGrid, speed: float, xc: np.ndarray):
     lat, roll, yaw, vert = kind == LATERAL, kind == ROLL, kind == YAW, kind == VERTICAL
     T = np.zeros(xb.shape)
     dT = np.zeros(xb.shape)
-    A = np.zeros(xb.shape)
     T[:, lat] = ((a.lateral(xb) - a.lateral(xc) - s * psi_c)
                  - height[None, :] * (phi_b - phi_c))[:, lat]
     dT[:, lat] = ((psi_b - psi_c - s * kap_c) - height[None, :] * (dphi_b - dphi_c))[:, lat]
@@ -168,6 +169,25 @@ def curve_forcing(car, cfg, grid: CurveGrid, speed: float, xc: np.ndarray):
     dT[:, vert] = (side[None, :] * (dphi_b - dphi_c))[:, vert]
     T[:, yaw] = (psi_b - psi_c)[:, yaw]
     dT[:, yaw] = (kap_b - kap_c)[:, yaw]
+    return T, dT
+
+
+def curve_forcing(car, cfg, grid: CurveGrid, speed: float, xc: np.ndarray):
+    """Generalized forces ``f = -M A - K T - V C dT/dx`` (module docstring) of the curve at
+    the car-centre positions ``xc`` (k,): (k, n_free + n_iface), free coordinates first."""
+    a = grid.alignment
+    g = car.gravity
+    b0 = grid.half_spacing
+    kind, station, height, side = coordinate_frames(car, cfg, grid.wheel_radius)
+    T, dT = frame_offsets(car, cfg, grid, xc)
+    xc = np.asarray(xc, dtype=float)[:, None]
+    xb = xc + station[None, :]
+    s = station[None, :]
+    psi_c = a.heading(xc)
+    kap_b = a.curvature(xb)
+    phi_b, phi_c = -a.cant_at(xb) / (2 * b0), -a.cant_at(xc) / (2 * b0)
+    lat, roll, yaw, vert = kind == LATERAL, kind == ROLL, kind == YAW, kind == VERTICAL
+    A = np.zeros(xb.shape)
     ddphi_b = _roll_curvature(grid, xb)
     A[:, lat] = (speed ** 2 * (kap_b - height[None, :] * ddphi_b) + g * phi_b)[:, lat]
     A[:, roll] = (speed ** 2 * ddphi_b)[:, roll]
@@ -241,9 +261,12 @@ def curve_table(car, cfg, grid: CurveGrid, speed: float, Khat_inv: np.ndarray, Q
                 obs_rows: np.ndarray) -> np.ndarray:
     """The table the step interpolates at each car's centre (``limenv.sim.stages.curve``):
     per grid point the change of the condensed car ``Khat_inv f_u`` (n_free), of its force
-    on the track ``f_w - Q Khat_inv f_u`` (n_iface), the curvature at each wheelset (n_ws)
-    and what the curve adds to each car-body acceleration output (n_obs: ``a_nc`` at the
-    point's station on the lateral rows)."""
+    on the track ``f_w - Q Khat_inv f_u`` (n_iface), the curvature at each wheelset (n_ws),
+    what the curve adds to each car-body acceleration output (n_obs: ``a_nc`` at the
+    point's station on the lateral rows) and to each actuator's stroke (n_act: the frames'
+    offsets ``B_act^T T``, so that the stroke is the suspension's deflection, not the
+    difference of coordinates in different frames: on a steady curve the bogies' 52 mm
+    versine at R = 300 m is no stroke)."""
     x = grid.x
     nf = car.n_free
     f = curve_forcing(car, cfg, grid, speed, x)
@@ -262,4 +285,5 @@ def curve_table(car, cfg, grid: CurveGrid, speed: float, Khat_inv: np.ndarray, Q
             if obs_rows[o, iy] != 0.0:
                 obs[:, o] = uncompensated_acceleration(grid, speed, car.gravity,
                                                        x + obs_rows[o, iyaw]) + roll
-    return np.ascontiguousarray(np.hstack([du, dfc, kappa, obs]))
+    strokes = frame_offsets(car, cfg, grid, x)[0][:, :nf] @ car.actuator_B
+    return np.ascontiguousarray(np.hstack([du, dfc, kappa, obs, strokes]))

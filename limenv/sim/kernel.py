@@ -460,7 +460,7 @@ def advance_passage(m, p, st, ws, contact, b, currents, act_cmd, n_sub, out, lay
                     lay.act_force)
         if m.curved:
             curve_outputs(xf, m.car_off, P.curve, m.curve_x0, m.curve_dx, nf, ni, nws, row,
-                          lay.obs_acc, n_obs)
+                          lay.obs_acc, n_obs, lay.stroke, P.B_act.shape[1])
         interface_forces(W.q1, W.fc, W.G, W.onb, cstart, m.iface_comp, P.T0, P.T1, P.T2,
                          m.t_count, m.t_cols, m.t2_count, m.t2_cols, W.gq, W.fk)
         contact_outputs(cs, cp, cst, cw, S.u, W.fk, m.ws_iface, m.half_spacing, P.P_static, row,

@@ -41,12 +41,17 @@ def curve_input(xf, car_off, tab, x0, dx, ubar0, fc0, kappa):
 
 
 @njit(cache=True, inline="always")
-def curve_outputs(xf, car_off, tab, x0, dx, nf, ni, nws, row, col_obs, n_obs):
+def curve_outputs(xf, car_off, tab, x0, dx, nf, ni, nws, row, col_obs, n_obs, col_stroke,
+                  na):
     """Add the uncompensated acceleration at their stations to the car-body accelerations
-    (written by ``car_outputs``): the outputs are in the track plane."""
+    and the frames' offsets to the strokes (both written by ``car_outputs``): the
+    accelerations are in the track plane, the strokes the suspension's deflections."""
     n = tab.shape[0]
     base = nf + ni + nws
     for c in range(car_off.shape[0]):
         i, w = _cell(xf + car_off[c], x0, dx, n)
         for o in range(n_obs):
             row[col_obs + c * n_obs + o] += (1.0 - w) * tab[i, base + o] + w * tab[i + 1, base + o]
+        for a in range(na):
+            k = base + n_obs + a
+            row[col_stroke + c * na + a] += (1.0 - w) * tab[i, k] + w * tab[i + 1, k]
