@@ -142,3 +142,36 @@ def test_quasi_static_model_refuses_bad_input():
     cfg, labels = env.unwrapped.config, env.unwrapped.observation_labels
     with pytest.raises(ValueError, match="'speed'"):
         QuasiStaticLateral.for_env(cfg, [lab for lab in labels if lab != "speed"], [0.0])
+
+
+def test_lqg_quasi_static_state_is_the_simulated_steady_curve():
+    """The LQG's quasi-static state of the curve (the linear car's static deflection under
+    the bodies' pseudo-forces -m a_nc, ``agents.lqr._LinearController._curve_model``)
+    predicts what the simulator's car (the model's: AW2, nominal suspension) reads on the
+    steady arc at 70 km/h (a_nc = 0.48 m/s^2, no sensor noise): the lateral strokes (about 15 mm) and the car-body lateral
+    accelerations (a_nc itself) within 10 %, so the filter and the gain see only the
+    deviation from it; on straight track it has none."""
+    from agents.lqr import LQG
+
+    assert LQG.for_env(gym.make(ID, task="service")).curve is None
+    # the car the model is built for: AW2, the nominal suspension
+    env = gym.make(ID, task="curve", speed_kmh=70.0, acc_noise_density=0.0,
+                   rate_noise_density=0.0, displacement_noise_density=0.0,
+                   payload_range=(1.0, 1.0), stiffness_tolerance=0.0, damping_tolerance=0.0)
+    ctrl = LQG.for_env(env)
+    labels = env.unwrapped.observation_labels
+    picked = [i for i, j in enumerate(ctrl.index[0])
+              if labels[j].startswith(("car 0 stroke 2", "car 0 stroke 5",
+                                       "car 0 body lateral acc"))]
+    assert len(picked) == 4
+    rows = _passage(env, ctrl)
+    a_nc = np.array([ctrl.curve.acceleration(o[None].astype(float))[0, 0] for o, *_ in rows])
+    steady = np.flatnonzero(np.abs(a_nc - a_nc.max()) < 1e-9)
+    steady = steady[steady > steady[0] + 150]  # the body settled on the arc
+    assert steady.size > 50
+    obs = np.array([rows[k][0] for k in steady]).astype(float)
+    y = obs[:, ctrl.index[0]][:, picked]
+    a = ctrl.curve.acceleration(obs)[:, :3]
+    predicted = (a @ ctrl.curve_rows.T)[:, picked]
+    np.testing.assert_allclose(predicted.mean(axis=0), y.mean(axis=0), rtol=0.10)
+    assert np.abs(y.mean(axis=0)).min() > 0.4  # every entry well off zero (obs units)
