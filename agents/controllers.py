@@ -47,9 +47,14 @@ TASK_GAINS = {
     "service": {"skyhook": {"c_vertical": 30.0e3, "c_lateral": 20.0e3},
                 "gap_pd": {"kp": 0.0, "kd": 0.0}},
 }
-# the curve task has the service task's sensors, delay and actuators: its gains (not
-# searched on the curve itself)
-TASK_GAINS["curve"] = {name: dict(g) for name, g in TASK_GAINS["service"].items()}
+# the curve task has the service task's sensors, delay and actuators; its skyhook searched
+# on the curve (``python -m agents.tune --task curve``, the table in
+# agents/benchmark/round2/curve/skyhook_search.csv): every lateral skyhook gain loses to
+# passive on all six admissibility passages, a vertical one above 15 kN s/m on two, and the
+# curving force is admissible up to 200 kN m (best 150 kN m: 0.5 kN on each bogie at 300 m)
+TASK_GAINS["curve"] = {"skyhook": {"c_vertical": 15.0e3, "c_lateral": 0.0,
+                                   "curving_gain": 150.0e3},
+                       "gap_pd": dict(TASK_GAINS["service"]["gap_pd"])}
 
 
 def task_gains(task: str | None, name: str) -> dict:
