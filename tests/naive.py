@@ -108,7 +108,7 @@ CONTACT_NAMES = {
     "passage": {"rows": "ct_rows", "KB": "ct_KB", "QKB": "ct_QKB", "S": "ct_S", "P0": "ct_P0",
                 "kH": "ct_kH", "d0": "ct_d0", "g_rows": "cr_rows", "cols": "cr_cols",
                 "vals": "cr_vals", "g_KB": "cr_KB", "g_QKB": "cr_QKB", "coef": "cr_coef",
-                "damp": "cr_damp", "J": "cr_J"},
+                "damp": "cr_damp", "J": "cr_J", "g_S": "cr_S"},
 }
 
 

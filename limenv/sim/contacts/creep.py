@@ -12,8 +12,14 @@ from numba.extending import overload
 from limenv.numba_compat import is_named
 from limenv.sim.contacts import hertz
 from limenv.sim.contacts.base import ContactModel, free_wheelset_dofs, wheelset_blocks
-from limenv.sim.contacts.roles import contact_apply, contact_outputs, contact_update
+from limenv.sim.contacts.roles import (
+    contact_apply,
+    contact_input,
+    contact_outputs,
+    contact_update,
+)
 from limenv.sim.stages.contact import apply_contact_forces
+from limenv.sim.stages.contact import contact_input as rail_under_wheels
 from limenv.sim.stages.creep import (
     apply_creep_forces,
     creep_forces,
@@ -53,6 +59,7 @@ class Passage(NamedTuple):
     coef: np.ndarray  # (B, ncr/2, 2, 4) Kalker's f11, f22, f23, f33 at the static loads
     damp: np.ndarray  # (B, ncr/2, 2) linear creep damping in the matrices (lateral, yaw)
     J: np.ndarray  # (B, ncr/2, 2, 2) (I - D S)^-1 of the quasi-Newton update per wheelset
+    g_S: np.ndarray  # (B, ncr/2, 2, 2) S, the wheelset's compliance of that update
 
 
 class State(NamedTuple):
@@ -67,6 +74,8 @@ class Scratch(NamedTuple):
     c: np.ndarray  # (B, 2, 4) Kalker's coefficients of a wheelset's wheels at their loads
     y: np.ndarray  # (B, n_cars, n_ws) wheelset lateral displacement to the track [m]
     psi: np.ndarray  # (B, n_cars, n_ws) wheelset yaw to the track [rad]
+    J: np.ndarray  # (B, n_cars, n_ws, 4) the update at the step's iterate (curve, flange)
+    fresh: np.ndarray  # (B, n_cars, n_ws) int64 1 once J is of this step
 
 
 def shared(car) -> Shared:
@@ -100,7 +109,7 @@ def condense(car, Khat_inv: np.ndarray, Q: np.ndarray, speed: float) -> dict[str
             "g_rows": rows, "cols": cols, "vals": vals, "g_KB": KB, "g_QKB": KB @ Q.T,
             "coef": np.asarray(car.creep_coefficients, dtype=float).reshape(-1, 2, 4),
             "damp": np.asarray(car.creep_damping, dtype=float).reshape(-1, 2),
-            "J": np.linalg.inv(np.eye(2) - D @ S)}
+            "J": np.linalg.inv(np.eye(2) - D @ S), "g_S": S}
 
 
 def state(B: int, n_cars: int, passage) -> State:
@@ -113,10 +122,25 @@ def scratch(B: int, n_cars: int, passage) -> Scratch:
     n_ws = passage.g_rows.shape[1] // 2
     return Scratch(r=np.zeros((B, n_cars, nc)), P=np.zeros((B, n_cars, nc)),
                    Q=np.zeros((B, n_cars, passage.g_rows.shape[1])), c=np.zeros((B, 2, 4)),
-                   y=np.zeros((B, n_cars, n_ws)), psi=np.zeros((B, n_cars, n_ws)))
+                   y=np.zeros((B, n_cars, n_ws)), psi=np.zeros((B, n_cars, n_ws)),
+                   J=np.zeros((B, n_cars, n_ws, 4)),
+                   fresh=np.zeros((B, n_cars, n_ws), dtype=np.int64))
 
 
-hertz.share_roles(Passage, apply=False, outputs=False)
+hertz.share_roles(Passage, input=False, apply=False, outputs=False)
+
+
+@overload(contact_input, inline="always")
+def _input(cs, cp, cst, cw, xf, v, car_off, iface_off, ws_iface, half_spacing, irr, irr_x0,
+           irr_dx):
+    if is_named(cp, Passage):
+        def impl(cs, cp, cst, cw, xf, v, car_off, iface_off, ws_iface, half_spacing, irr,
+                 irr_x0, irr_dx):
+            rail_under_wheels(xf, v, car_off, iface_off, ws_iface, half_spacing, irr, irr_x0,
+                              irr_dx, cw.r)
+            fresh = cw.fresh
+            fresh[:] = 0
+        return impl
 
 
 @overload(contact_apply, inline="always")

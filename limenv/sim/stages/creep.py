@@ -74,6 +74,42 @@ def _scaled(coef, P, P0, out):
     out[3] = coef[3] * s23 * s23
 
 
+TANGENT_STEP = 1e-7  # [m, rad] forward difference of the law's tangent at an iterate
+
+
+@njit(cache=True, inline="always")
+def iterate_tangent(y, psi, yd, pd, v, a1, fy, mz, cs, PL, PR, coef_l, coef_r, kappa, damp):
+    """``D = d(E_y, E_psi) / d(y, psi)`` of the guidance law at the iterate (``fy, mz`` the
+    law there) with Newmark's ``y' = a1 y + ...``: forward differences along ``(y, y') +=
+    (h, a1 h)`` and ``(psi, psi') += (h, a1 h)`` (saturation, flange, contact angles at the
+    iterate), the linear creep damping ``damp`` (``E = F + c y'``) added as ``a1 c``.
+    Returns ``D`` row-major (d00, d01, d10, d11)."""
+    h = TANGENT_STEP
+    fy1, mz1, _, _ = wheelset_guidance_curved(
+        y + h, psi, yd + a1 * h, pd, v, cs.r0, cs.b, PL, PR, coef_l, coef_r, cs.mu, cs.clear,
+        cs.kf, cs.y0, cs.dy, cs.table, kappa)
+    fy2, mz2, _, _ = wheelset_guidance_curved(
+        y, psi + h, yd, pd + a1 * h, v, cs.r0, cs.b, PL, PR, coef_l, coef_r, cs.mu, cs.clear,
+        cs.kf, cs.y0, cs.dy, cs.table, kappa)
+    return ((fy1 - fy) / h + a1 * damp[0], (fy2 - fy) / h,
+            (mz1 - mz) / h, (mz2 - mz) / h + a1 * damp[1])
+
+
+@njit(cache=True, inline="always")
+def iterate_update(y, psi, yd, pd, v, a1, fy, mz, cs, PL, PR, coef_l, coef_r, kappa, damp, S):
+    """``(I - D S)^-1`` (row-major) of the quasi-Newton update with ``D`` the law's tangent
+    at the iterate (``iterate_tangent``) and ``S`` (2, 2) the wheelset's compliance: the
+    update on curves and on the flange (module docstring)."""
+    d00, d01, d10, d11 = iterate_tangent(y, psi, yd, pd, v, a1, fy, mz, cs, PL, PR, coef_l,
+                                         coef_r, kappa, damp)
+    m00 = 1.0 - (d00 * S[0, 0] + d01 * S[1, 0])
+    m01 = -(d00 * S[0, 1] + d01 * S[1, 1])
+    m10 = -(d10 * S[0, 0] + d11 * S[1, 0])
+    m11 = 1.0 - (d10 * S[0, 1] + d11 * S[1, 1])
+    det = m00 * m11 - m01 * m10
+    return m11 / det, -m01 / det, -m10 / det, m00 / det
+
+
 @njit(cache=True, inline="always")
 def creep_forces(cs, cp, cst, cw, kin):
     """Guidance forces of every wheelset for the car DOF ``u1`` and the interface motion
@@ -86,7 +122,7 @@ def creep_forces(cs, cp, cst, cw, kin):
     # every array this stage writes is taken out of its tuple first: a write through an
     # attribute of a tuple that the step built (``row_view``) does not reach the array
     cr_cols, cr_vals, cr_f, cr_c, cr_Q, b = cp.cols, cp.vals, cst.g, cw.c, cw.Q, cs.b
-    cr_y, cr_psi = cw.y, cw.psi
+    cr_y, cr_psi, cr_J, cr_fresh = cw.y, cw.psi, cw.J, cw.fresh
     change = 0.0
     for c in range(cr_f.shape[0]):
         for w in range(cr_f.shape[1] // 2):
@@ -117,8 +153,18 @@ def creep_forces(cs, cp, cst, cw, kin):
                 cs.kf, cs.y0, cs.dy, cs.table, kappa[c, w])
             gy = cr_f[c, ky] - (fy + cp.damp[w, 0] * yd)
             gp = cr_f[c, kp] - (mz + cp.damp[w, 1] * pd)
-            dy_ = -(cp.J[w, 0, 0] * gy + cp.J[w, 0, 1] * gp)
-            dp_ = -(cp.J[w, 1, 0] * gy + cp.J[w, 1, 1] * gp)
+            if kappa[c, w] != 0.0 or abs(y) > cs.clear:  # on a curve or the flange
+                if not cr_fresh[c, w]:  # the step's first such pass: the tangent here
+                    j00, j01, j10, j11 = iterate_update(
+                        y, p_u - slope, yd, pd, v, a1, fy, mz, cs, PL, PR, cr_c[0], cr_c[1],
+                        kappa[c, w], cp.damp[w], cp.g_S[w])
+                    cr_J[c, w, 0], cr_J[c, w, 1], cr_J[c, w, 2], cr_J[c, w, 3] = j00, j01, j10, j11
+                    cr_fresh[c, w] = 1
+                j00, j01, j10, j11 = cr_J[c, w, 0], cr_J[c, w, 1], cr_J[c, w, 2], cr_J[c, w, 3]
+            else:
+                j00, j01, j10, j11 = cp.J[w, 0, 0], cp.J[w, 0, 1], cp.J[w, 1, 0], cp.J[w, 1, 1]
+            dy_ = -(j00 * gy + j01 * gp)
+            dp_ = -(j10 * gy + j11 * gp)
             p0 = 0.5 * (cp.P0[w, 0] + cp.P0[w, 1])
             change = max(change, max(abs(dy_), abs(dp_) / b) / p0)
             cr_f[c, ky] += dy_
