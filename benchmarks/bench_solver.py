@@ -2,7 +2,8 @@
 
 Run ``python -m benchmarks.bench_solver`` (``--quick`` for a shorter run; ``--contact rigid
 hertz creep`` measures the paper case with each wheel-rail contact, alternating, in CPU
-time; ``--contact-only`` nothing else). Every figure is the median of repeats after
+time; ``--contact-only`` nothing else; ``--curve`` only the curved paper case against the
+straight one for each mode of ``--contact``). Every figure is the median of repeats after
 compilation, measured in this one process, so ratios compare like with like. Results are
 printed and written to ``logs/bench_solver.json``."""
 
@@ -166,6 +167,41 @@ def contact_modes(modes, repeats: int) -> dict:
     return out
 
 
+def curve_modes(modes, repeats: int) -> dict:
+    """``PAPER_CASE_CURVED`` (R = 300 m) against the same scenario on straight track, per
+    contact mode: the four passages alternating within each repeat, CPU time of this thread,
+    the median per passage, the curved/straight ratio per simulated second as the median of
+    the paired ratios of each repeat, and the fixed-point passes per step."""
+    import math
+
+    from limenv.sim.presets import PAPER_CASE_CURVED
+
+    sims = {}
+    for mode in modes:
+        curved = replace(PAPER_CASE_CURVED, contact=mode)
+        sims[mode, "straight"] = Simulator(replace(curved, curve_radius=math.inf, cant=0.0,
+                                                   transition=0.0))
+        sims[mode, "curved"] = Simulator(curved)
+    passes = {k: float(sim.run(seed=1)["lim_iters"].mean()) for k, sim in sims.items()}
+    times: dict = {k: [] for k in sims}
+    for _ in range(repeats):
+        for k, sim in sims.items():
+            t0 = time.thread_time()
+            sim.run(seed=1)
+            times[k].append(time.thread_time() - t0)
+    out: dict = {}
+    for mode in modes:
+        per_s = {track: np.array(times[mode, track])
+                 / (sims[mode, track].n_steps * sims[mode, track].scenario.dt)
+                 for track in ("straight", "curved")}
+        out[mode] = {track: {"passes_per_step": passes[mode, track],
+                             "us_per_step": 1e6 * float(np.median(times[mode, track]))
+                             / sims[mode, track].n_steps}
+                     for track in ("straight", "curved")}
+        out[mode]["curved_to_straight"] = float(np.median(per_s["curved"] / per_s["straight"]))
+    return out
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--quick", action="store_true", help="fewer repeats and sizes")
@@ -174,9 +210,22 @@ def main(argv=None) -> int:
                     help="wheel-rail contact modes of the paper case (default rigid)")
     ap.add_argument("--contact-only", action="store_true",
                     help="measure only the paper case per contact mode")
+    ap.add_argument("--curve", action="store_true",
+                    help="measure only the curved paper case (R = 300 m) against the straight "
+                         "one per contact mode of --contact")
     args = ap.parse_args(argv)
     reps = 3 if args.quick else 5
     report = {"machine": {"cpus": os.cpu_count(), "load_avg": os.getloadavg()}}
+    if args.curve:
+        report["curve"] = curve_modes(args.contact, reps)
+        for mode, r in report["curve"].items():
+            cells = ", ".join(f"{track} {r[track]['us_per_step']:.1f} us/step "
+                              f"{r[track]['passes_per_step']:.2f} passes/step"
+                              for track in ("straight", "curved"))
+            print(f"{mode}: {cells}; curved/straight x{r['curved_to_straight']:.2f}")
+        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.out).write_text(json.dumps(report, indent=2))
+        return 0
     report["contact"] = contact_modes(args.contact, reps)
     for mode, r in report["contact"].items():
         ratio = r[f"ratio_to_{args.contact[0]}"]
