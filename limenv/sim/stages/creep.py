@@ -26,7 +26,13 @@ quasi-Newton steps per wheelset, ``E <- E - J (E - E(u))`` with the constant
 creep damping the static spin creepage already saturates by a few per cent, times ``a1``
 through Newmark's ``y' = a1 y + ...``) and ``S`` the wheelset's compliance
 ``n_i Khat^-1 n_j`` (the deck's share neglected). What saturation, the flange and the
-varying loads add converges at the fixed point's rate.
+varying loads add converges at the fixed point's rate. On a curve (``kappa != 0`` at the
+wheelset) or on the flange (``|y|`` beyond the flangeway) the angle of attack saturates the
+creep forces, which then lose most of the creep damping the centred ``D`` counts on (with
+it the update contracted by only about 0.2 a pass): there ``D`` is the law's tangent at the
+step's first such iterate (``iterate_tangent``: forward differences, saturation, flange and
+contact angles included), kept for the step's later passes. Straight track off the flange
+keeps the centred ``J``, bit for bit.
 """
 
 from __future__ import annotations
