@@ -26,10 +26,10 @@ LOADS = ("AW2", "AW0")  # the paper's columns: crush, tare
 # Ten irregularity samples: the paper's measured profile is one track, a spectrum is a family
 # of them, so each reproduced maximum is reported as the mean and range over these samples.
 PAPER_SEEDS = tuple(range(1, 11))
-# The paper case's track and contact (README "The paper's case"; the preset PAPER_CASE of
-# limenv.sim.presets): the default spectrum over 1-80 m with Sato's short waves from 0.1 m
-# to 1 m on the elastic contact, chosen over these ten seeds as the closest to the paper's
-# Tables 2 and 3.
+# The paper case's track and contact (docs/PAPER-CASE.md "Track and contact of the paper
+# case"; the preset PAPER_CASE of limenv.sim.presets): the default spectrum over 1-80 m with
+# Sato's short waves from 0.1 m to 1 m on the elastic contact, chosen over these ten seeds as
+# the closest to the paper's Tables 2 and 3.
 PAPER_PRESET = "paper_case"
 PAPER_BAND = PAPER_CASE.band  # wavelength band [m]
 PAPER_SHORT_WAVE = PAPER_CASE.short_wave  # short-wave component (limenv.track.shortwave)

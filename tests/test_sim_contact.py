@@ -67,7 +67,7 @@ def test_rail_receptance_is_the_beam_on_winkler_foundation():
 def test_track_layer_follows_the_continuous_rail_up_to_300_hz():
     """The one-DOF layer (Rayleigh-Ritz with the static shape) has the rail's exact static
     point stiffness, and its receptance stays within 0-23 % of the continuous rail's up to
-    300 Hz, which 0.1 m waves reach at 108 km/h (README: the band of the short waves)."""
+    300 Hz, which 0.1 m waves reach at 108 km/h (docs/CONTACT.md: the band of the short waves)."""
     c = HertzContact()
     w = 2 * np.pi * np.linspace(0.0, 300.0, 3001)
     ratio = np.abs(c.layer_receptance(w)) / np.abs(c.rail_receptance(w))
@@ -208,7 +208,7 @@ def test_wheel_loads_converge_with_the_band_edge_only_on_elastic_contacts():
     than 15 %, and the rigid wheelsets' raw dP/P by more: the waves of 0.1-0.3 m (65-194 Hz)
     reach the wheel load through the Hertz spring and the track layer, not as the imposed
     acceleration of the wheelset's mass. (Measured over seeds 1-10: hertz +6.2 % raw,
-    +0.7 % filtered, rigid +195 % raw; README.)"""
+    +0.7 % filtered, rigid +195 % raw; docs/CONTACT.md.)"""
     seeds = range(1, 6)
     mean = {}
     for contact in ("hertz", "rigid"):

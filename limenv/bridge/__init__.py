@@ -2,7 +2,7 @@
 
 Entry points: ``build_bridge(BridgeConfig())`` for the paper's three-span bridge
 and ``uniform_beam_bridge(length, EI, mass_per_length, ...)`` for an isolated
-simply supported span; both return a ``BridgeModel``. Your own bridge (README): a bridge
+simply supported span; both return a ``BridgeModel``. Your own bridge (docs/BRIDGES.md): a bridge
 file, ``load_bridge(path)`` (a ``BridgeConfig``); imported modes, ``load_modes(path)`` or
 ``modal_bridge(...)`` (a ``ModalBridge``, whose ``build()`` gives the ``BridgeModel``); a
 long viaduct, ``BridgeConfig(modal_basis='span', ...)`` (``limenv.bridge.viaduct``: per-span

@@ -1,4 +1,4 @@
-"""Bridge files: the YAML form of a ``BridgeConfig`` (README "Your own bridge").
+"""Bridge files: the YAML form of a ``BridgeConfig`` (docs/BRIDGES.md "Your own bridge").
 
 ``load_bridge(path)`` reads a bridge file and returns the ``BridgeConfig`` it describes;
 ``bridge_yaml(cfg)`` writes one. The paper's bridge ships as ``data/paper.yaml``
@@ -291,7 +291,7 @@ def _groups(r: _Reader, entries: dict) -> tuple[dict, dict]:
                     raise r.fail(node, "girder.continuity 'continuous' is not built: the frame "
                                        "model has simply supported spans only (give "
                                        "simply_supported, or import the modes of a continuous "
-                                       "girder: README \"Your own bridge\")")
+                                       "girder: docs/BRIDGES.md \"Your own bridge\")")
                 continue
             kwargs[_CONFIG_FIELD[group, key]] = value
             where[_CONFIG_FIELD[group, key]] = (f"{group}.{key}", node)

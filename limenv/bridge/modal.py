@@ -1,4 +1,4 @@
-"""Bridges given by their modes: imports from other FE programs (README "Your own bridge").
+"""Bridges given by their modes: imports from other FE programs (docs/BRIDGES.md "Your own bridge").
 
 A ``ModalBridge`` holds natural frequencies, modal damping ratios and mass-normalised
 mode shapes sampled at stations along the deck axis (the girder's shear-centre line

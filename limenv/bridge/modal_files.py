@@ -1,4 +1,4 @@
-"""Modes files: NPZ and CSV forms of a ``ModalBridge`` (README "Your own bridge").
+"""Modes files: NPZ and CSV forms of a ``ModalBridge`` (docs/BRIDGES.md "Your own bridge").
 
 Both hold the keyword arguments of ``limenv.bridge.modal.modal_bridge``:
 

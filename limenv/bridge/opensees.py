@@ -1,5 +1,5 @@
-"""Modal bridges from OpenSeesPy models (optional extra ``opensees``; README "Your own
-bridge").
+"""Modal bridges from OpenSeesPy models (optional extra ``opensees``;
+docs/BRIDGES.md "Your own bridge").
 
 ``from_opensees(track_nodes, ...)`` reads, from the OpenSeesPy model the user's own script
 has built in this process (3-D, 6 DOF per node, x along the track from the first abutment,

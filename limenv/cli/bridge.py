@@ -37,8 +37,9 @@ def register(subparsers) -> None:
         "n_modes counts and the observation labels use; modes without amplitude on the "
         "track line (longitudinal, pier) are marked: the solver drops them.")
     parser.add_argument("--bridge", metavar="PATH", default=None,
-                        help="bridge file (YAML), modes file (.npz, .csv; README \"Your own "
-                             "bridge\") or shipped name (default: the paper's bridge, 'paper')")
+                        help="bridge file (YAML), modes file (.npz, .csv; docs/BRIDGES.md "
+                             "\"Your own bridge\") or shipped name (default: the paper's "
+                             "bridge, 'paper')")
     parser.add_argument("--modes", type=int, default=12, help="number of modes to list (12)")
     parser.add_argument("--elements-per-span", type=int, default=None,
                         help="girder elements per span (default: the bridge's, "

@@ -414,7 +414,7 @@ class LimBridgeEnv(Env):
             stiffness_tolerance: relative half-width of the per-episode draw of each
                 suspension stiffness, 0-0.5, default 0.
             damping_tolerance: the same for each damping coefficient, default 0.
-            bridge: ``limenv.bridge.BridgeConfig``, or the path of a bridge file (README
+            bridge: ``limenv.bridge.BridgeConfig``, or the path of a bridge file (docs/BRIDGES.md
                 "Your own bridge"; read here) (default: the paper's bridge).
             vehicle: ``limenv.vehicle.VehicleConfig`` (default: the paper's car; the LIM
                 model is ``vehicle.lim``).

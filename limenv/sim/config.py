@@ -22,7 +22,8 @@ from limenv.vehicle.guidance import CreepContact
 
 LIM_TOL = 1e-7  # default LIM fixed-point tolerance, relative to the design force (3 mN) [-]
 
-# Irregularity spectrum of the paper case (see README "Choice of the default spectrum").
+# Irregularity spectrum of the paper case (see docs/PAPER-CASE.md "Track and contact of the
+# paper case").
 DEFAULT_SPECTRUM = "china_ballastless"
 MAX_RUN_LENGTH = 10e3  # longest run-in, run-out and fade-in [m] (the sampled track grows with them)
 MIN_DT = 1e-6  # shortest physics step accepted [s], far below any the model needs
@@ -262,7 +263,7 @@ class Scenario:
         shared=True), LIM_TOL)
     plate_follows_track: bool = _field(FieldSpec(
         _flag, "flag", "", "the reaction plate follows the track's geometry: its long waves, "
-        "not the railhead's short waves (see README)", shared=True), True)
+        "not the railhead's short waves (see docs/CURVES.md)", shared=True), True)
     tilt_gravity: bool = _field(FieldSpec(
         _flag, "flag", "", "gravity on the tilted bodies: the gravitational stiffness of the "
         "preloaded suspension and LIM attraction, and the wheel forces in the track plane "
@@ -282,7 +283,7 @@ class Scenario:
         factory=CreepContact)
     bridge: BridgeConfig = _field(FieldSpec(
         resolve_bridge, "config", "", "the bridge (BridgeConfig, ModalBridge, or a bridge or "
-        "modes file: README \"Your own bridge\")", sweep="", shared=True,
+        "modes file: docs/BRIDGES.md \"Your own bridge\")", sweep="", shared=True,
         file="bridge file (YAML), modes file (.npz, .csv) or shipped name ('paper')"),
         factory=BridgeConfig)
     vehicle: VehicleConfig = _field(FieldSpec(

@@ -132,7 +132,7 @@ class Results:
         The deck lateral displacement is the vibration amplitude about the quasi-static
         position (``deck_disp - deck_static``): the eccentric track twists the girders and
         the piers sway under that torque by a quasi-static offset that the paper's value
-        and the code's amplitude limit do not contain (see README). The total lateral
+        and the code's amplitude limit do not contain (see docs/PAPER-CASE.md). The total lateral
         displacement is in ``extra_indices``.
         """
         s = self.signals

@@ -271,7 +271,7 @@ class BatchSimulator:
             table, plate, state = kept
             rng.bit_generator.state = state
             return table.copy(), plate.copy()
-        # the contact-patch filter belongs to the short-wave input (see README, Track input)
+        # the contact-patch filter belongs to the short-wave input (see docs/TRACK.md, Track input)
         patch = scenario.contact_patch_length if scenario.short_wave != "none" else 0.0
         sample = make_irregularity(scenario.irregularity, rng, self.track_start,
                                    self.track_end, band=scenario.spectrum_band,

@@ -28,7 +28,7 @@ spectrum name or the path of a measured profile CSV, relative to the current dir
 e.g. ``irregularity: [track/up.csv, track/down.csv]``), the scalar fields of
 :class:`limenv.bridge.BridgeConfig` (``n_spans``, ``n_modes``, ``span_length``,
 ``damping_ratio``, ...), ``bridge`` (the path of a bridge file, relative to the current
-directory, or a shipped name; README "Your own bridge"; the bridge keys above then change
+directory, or a shipped name; docs/BRIDGES.md "Your own bridge"; the bridge keys above then change
 that file's bridge), those of the other nested configurations under their field's name
 (``hertz.wheel_radius``, ``creep.friction``, ``vehicle.car_body_mass``, ...),
 ``preset`` (``limenv.sim.presets.PRESETS``: the scenario the other keys change, default

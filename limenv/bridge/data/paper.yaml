@@ -1,8 +1,8 @@
 # The paper's bridge (Sec. 3.1, Fig. 7; docs/MODEL.md "Bridge"): three simply supported
 # 29.9 m spans of a trapezoidal single-cell prestressed-concrete box girder on two 10 m
 # piers, 76.0 kN/m secondary load, 40 modes with 2 % damping. Loading this file gives
-# limenv.bridge.BridgeConfig() exactly. Format: README "Your own bridge"; units m, N, kg,
-# Pa, Hz. Write exponents with a sign and a point (3.45e+10) or as plain numbers.
+# limenv.bridge.BridgeConfig() exactly. Format: docs/BRIDGES.md "Your own bridge"; units
+# m, N, kg, Pa, Hz. Write exponents with a sign and a point (3.45e+10) or as plain numbers.
 format: limenv-bridge 1
 name: paper
 
