@@ -17,8 +17,11 @@ venv: $(STAMP)
 paper: $(STAMP)
 	$(BIN)/limenv paper
 
+# 2 workers, each test file on one worker (its module fixtures built once); the kernels are
+# compiled before the workers start (tests/conftest.py, tests/warm_kernels.py)
+TEST_WORKERS ?= 2
 test: $(STAMP)
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n $(TEST_WORKERS) --dist loadfile
 
 lint: $(STAMP)
 	$(BIN)/ruff check limenv agents benchmarks tests

@@ -517,7 +517,10 @@ def step_batch(m, p, st, ws, lay, cs, cp, cst, cw, currents, act_cmd, n_steps, o
 def step_batch_parallel(m, p, st, ws, lay, cs, cp, cst, cw, currents, act_cmd, n_steps, out,
                         done):
     """``step_batch`` with the passages spread over the CPU cores."""
-    for b in prange(st.q.shape[0]):
+    for k in prange(st.q.shape[0]):
+        # prange's index is unsigned: as int64 the loop calls the very specialisation of
+        # advance_passage (and _window_status) that step_batch compiled, not one more
+        b = np.int64(k)
         done[b] = advance_passage(m, p, st, ws, (cs, cp, cst, cw), b, currents[b], act_cmd[b],
                                   n_steps[b], out[b], lay)
         _window_status(st.status, done, n_steps, b)
