@@ -41,3 +41,27 @@ def test_functions_outside_the_package_keep_numbas_locators(tmp_path):
     ns = {}
     exec(compile(outside.read_text(), str(outside), "exec"), ns)
     assert kernel_cache.PackageInTreeCacheLocator.from_function(ns["f"], str(outside)) is None
+
+
+def test_the_multi_core_step_reuses_the_serial_steps_compiled_passage():
+    """prange's loop index is unsigned: passed on as it is, the multi-core step compiled an
+    ``advance_passage`` (the whole coupled step, a minute or more of compiling) of its own
+    for an unsigned batch index, next to the serial step's. Every cached specialisation of
+    ``advance_passage`` under these sources takes an int64 index (numba's cache index, read
+    as ``limenv.numba_compat.in_disk_cache`` reads it), after a multi-core step ran."""
+    import numpy as np
+    from numba import types
+
+    from limenv.bridge import BridgeConfig
+    from limenv.sim import BatchSimulator, Scenario
+
+    sc = Scenario(n_cars=1, run_in=2.0, run_out=0.0, taper=2.0, speed_kmh=120.0,
+                  bridge=BridgeConfig(n_spans=1, n_modes=6, calibrate=False))
+    batch = BatchSimulator([sc, sc], parallel=True)
+    for b in range(2):
+        batch.reset(b, np.random.default_rng(b))
+    batch.step(2)
+    assert batch.parallel
+    index = kernel.advance_passage._cache._cache_file._load_index()
+    assert index  # the serial step's specialisations at least (the multi-core one calls it)
+    assert {key[0][5] for key in index} == {types.int64}
