@@ -172,14 +172,15 @@ def frame_offsets(car, cfg, grid: CurveGrid, xc: np.ndarray):
     return T, dT
 
 
-def curve_forcing(car, cfg, grid: CurveGrid, speed: float, xc: np.ndarray):
+def curve_forcing(car, cfg, grid: CurveGrid, speed: float, xc: np.ndarray, offsets=None):
     """Generalized forces ``f = -M A - K T - V C dT/dx`` (module docstring) of the curve at
-    the car-centre positions ``xc`` (k,): (k, n_free + n_iface), free coordinates first."""
+    the car-centre positions ``xc`` (k,): (k, n_free + n_iface), free coordinates first.
+    ``offsets``: ``frame_offsets`` at ``xc`` where the caller has them already."""
     a = grid.alignment
     g = car.gravity
     b0 = grid.half_spacing
     kind, station, height, side = coordinate_frames(car, cfg, grid.wheel_radius)
-    T, dT = frame_offsets(car, cfg, grid, xc)
+    T, dT = frame_offsets(car, cfg, grid, xc) if offsets is None else offsets
     xc = np.asarray(xc, dtype=float)[:, None]
     xb = xc + station[None, :]
     s = station[None, :]
@@ -269,7 +270,8 @@ def curve_table(car, cfg, grid: CurveGrid, speed: float, Khat_inv: np.ndarray, Q
     versine at R = 300 m is no stroke)."""
     x = grid.x
     nf = car.n_free
-    f = curve_forcing(car, cfg, grid, speed, x)
+    offsets = frame_offsets(car, cfg, grid, x)
+    f = curve_forcing(car, cfg, grid, speed, x, offsets)
     du = f[:, :nf] @ Khat_inv.T
     dfc = f[:, nf:] - du @ Q.T
     axles = np.asarray(car.wheelset_offset, dtype=float)
@@ -285,5 +287,5 @@ def curve_table(car, cfg, grid: CurveGrid, speed: float, Khat_inv: np.ndarray, Q
             if obs_rows[o, iy] != 0.0:
                 obs[:, o] = uncompensated_acceleration(grid, speed, car.gravity,
                                                        x + obs_rows[o, iyaw]) + roll
-    strokes = frame_offsets(car, cfg, grid, x)[0][:, :nf] @ car.actuator_B
+    strokes = offsets[0][:, :nf] @ car.actuator_B
     return np.ascontiguousarray(np.hstack([du, dfc, kappa, obs, strokes]))
