@@ -138,6 +138,20 @@ def scaling(repeats: int, quick: bool) -> dict:
     return out
 
 
+def _alternating(sims: dict, repeats: int) -> tuple[dict, dict]:
+    """Per simulator of ``sims`` (any keys) the fixed-point passes per step of its seed-1
+    passage (which also compiles it) and the CPU times of this thread of ``repeats`` runs of
+    that passage, the simulators alternating within each repeat."""
+    passes = {k: float(sim.run(seed=1)["lim_iters"].mean()) for k, sim in sims.items()}
+    times: dict = {k: [] for k in sims}
+    for _ in range(repeats):
+        for k, sim in sims.items():
+            t0 = time.thread_time()
+            sim.run(seed=1)
+            times[k].append(time.thread_time() - t0)
+    return passes, times
+
+
 def contact_modes(modes, repeats: int) -> dict:
     """The paper case with each wheel-rail contact mode, the modes alternating within each
     repeat. Timed by the CPU time of this thread (``time.thread_time``: what a free core
@@ -145,13 +159,7 @@ def contact_modes(modes, repeats: int) -> dict:
     as the median of the paired ratios of each repeat, and the fixed-point iterations per
     step."""
     sims = {mode: Simulator(Scenario(contact=mode)) for mode in modes}
-    iters = {mode: float(sim.run(seed=1)["lim_iters"].mean()) for mode, sim in sims.items()}
-    times: dict = {mode: [] for mode in modes}
-    for _ in range(repeats):
-        for mode, sim in sims.items():
-            t0 = time.thread_time()
-            sim.run(seed=1)
-            times[mode].append(time.thread_time() - t0)
+    iters, times = _alternating(sims, repeats)
     first = modes[0]
     out = {}
     for mode, sim in sims.items():
@@ -182,13 +190,7 @@ def curve_modes(modes, repeats: int) -> dict:
         sims[mode, "straight"] = Simulator(replace(curved, curve_radius=math.inf, cant=0.0,
                                                    transition=0.0))
         sims[mode, "curved"] = Simulator(curved)
-    passes = {k: float(sim.run(seed=1)["lim_iters"].mean()) for k, sim in sims.items()}
-    times: dict = {k: [] for k in sims}
-    for _ in range(repeats):
-        for k, sim in sims.items():
-            t0 = time.thread_time()
-            sim.run(seed=1)
-            times[k].append(time.thread_time() - t0)
+    passes, times = _alternating(sims, repeats)
     out: dict = {}
     for mode in modes:
         per_s = {track: np.array(times[mode, track])
